@@ -1,0 +1,81 @@
+//! What an aircraft file says, exactly as written (serde; unknown keys refused).
+//! Units are in the key names; nothing here is checked beyond its type.
+
+use crate::mission::plan::Landing;
+use crate::physics::trim::Role;
+use serde::{Deserialize, Serialize};
+
+fn default_electrical() -> f64 {
+    0.9
+}
+fn default_propulsive() -> f64 {
+    0.85
+}
+fn default_oswald() -> f64 {
+    0.75
+}
+fn default_kappa() -> f64 {
+    1.15
+}
+
+/// An aircraft file: `catalog/<id>.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AircraftSpec {
+    /// Human name, e.g. "Lift+Cruise (Beta Alia-250-like)".
+    pub name: String,
+    /// Free-text configuration type: lift_cruise, tiltrotor, lift_tiltrotor, ...
+    pub configuration: String,
+    pub mass_kg: f64,
+    pub battery_energy_kwh: f64,
+    /// Battery to shaft (motors, inverters), Table 2: 0.9.
+    #[serde(default = "default_electrical")]
+    pub electrical_efficiency: f64,
+    /// Table 2: 0.85.
+    #[serde(default = "default_propulsive")]
+    pub propulsive_efficiency: f64,
+    /// The landing the paper flies this configuration with (Sec. 3.3).
+    pub landing: Landing,
+    pub wing: WingSpec,
+    pub rotors: Vec<RotorGroupSpec>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WingSpec {
+    pub span_m: f64,
+    pub area_m2: f64,
+    #[serde(default = "default_oswald")]
+    pub oswald: f64,
+    /// Wing chord to fuselage reference line, deg.
+    #[serde(default)]
+    pub incidence_deg: f64,
+    /// Section polar CSV (alpha_deg, cl, cd, cm), relative to the aircraft file.
+    pub airfoil: String,
+    /// Airframe drag coefficient on the wing area.
+    pub cd_fuselage: f64,
+}
+
+/// A group of identical rotors at one (x, z) station (left/right pairs, say).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorGroupSpec {
+    pub name: String,
+    pub role: Role,
+    pub count: u32,
+    pub diameter_m: f64,
+    pub blades: u32,
+    /// Give solidity, or chord (then sigma = blades c / (pi R), Eq. 6).
+    pub solidity: Option<f64>,
+    pub chord_m: Option<f64>,
+    pub tip_speed_mps: f64,
+    pub cd0: f64,
+    #[serde(default = "default_kappa")]
+    pub kappa: f64,
+    /// Station from the CG: forward positive, m.
+    pub x_m: f64,
+    /// Station from the CG: up positive, m.
+    pub z_m: f64,
+    /// Per rotor, N.
+    pub max_thrust_n: f64,
+}

@@ -1,0 +1,10 @@
+//! evtol-mission: whole-mission power, energy and range of eVTOL aircraft, after
+//! "Trajectory Modelling of Transition Regime Using Blade Element Method for Different eVTOL
+//! Aircraft Configurations". Data flows one way: catalog -> mission plan -> physics per step ->
+//! columns -> Parquet and tables. Physics knows nothing of files.
+
+pub mod catalog;
+pub mod mission;
+pub mod output;
+pub mod physics;
+pub mod pipeline;

@@ -1,0 +1,275 @@
+//! A whole mission for one aircraft: fly the segments, budget the energy, and get the range of
+//! Eq. 36, with the reserve of Table 1 (10 % of the main range, flown low). No I/O.
+
+use super::fly::{flag, fly_segment, SegmentResult};
+use super::plan::{Landing, Mission, MissionParams, SegmentKind};
+use crate::catalog::Aircraft;
+use crate::physics::atmosphere::Atmosphere;
+use crate::physics::rotor::OperatingPoint;
+use crate::physics::trim::Mode;
+use crate::physics::G;
+use serde::{Deserialize, Serialize};
+
+/// Which of Table 2's efficiencies stand between rotor power and the energy drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PowerBasis {
+    /// Energy = rotor power (Eqs. 1-7) integrated: no efficiency.
+    Rotor,
+    /// Rotor power / propulsive efficiency: the reading that reproduces Tables 6, 10 and 11 best.
+    #[default]
+    Propulsive,
+    /// Rotor power / electrical efficiency.
+    Electrical,
+    /// Rotor power / (electrical x propulsive).
+    Battery,
+}
+
+impl PowerBasis {
+    /// The divisor from rotor power to drawn power.
+    pub fn efficiency(self, aircraft: &Aircraft) -> f64 {
+        match self {
+            PowerBasis::Rotor => 1.0,
+            PowerBasis::Propulsive => aircraft.propulsive_efficiency,
+            PowerBasis::Electrical => aircraft.electrical_efficiency,
+            PowerBasis::Battery => aircraft.electrical_efficiency * aircraft.propulsive_efficiency,
+        }
+    }
+}
+
+/// Settings that are not the aircraft or the mission geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Settings {
+    pub atmosphere: Atmosphere,
+    pub basis: PowerBasis,
+}
+
+/// How a mission ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Ok,
+    /// Flown, but some steps lie where the model is unreliable (vortex ring).
+    Warning,
+    /// Some steps could not be trimmed, or a rotor exceeds its limit, or the energy ran out.
+    Failed,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Warning => "warning",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// One mission flown by one aircraft.
+#[derive(Debug, Clone)]
+pub struct MissionResult {
+    pub mission: Mission,
+    pub landing: Landing,
+    pub segments: Vec<SegmentResult>,
+    /// Divisor from rotor to drawn power.
+    pub efficiency: f64,
+    /// Static hover at the hover altitude, rotor power, W (Table 10's "power to hover").
+    pub hover_rotor_power: f64,
+    /// Steady cruise, rotor power, W.
+    pub cruise_rotor_power: f64,
+    /// Drawn energy of all segments, J.
+    pub total_energy: f64,
+    /// Drawn energy of all but cruise, J.
+    pub noncruise_energy: f64,
+    /// Cruise distance, m (Eq. 36 for the main mission).
+    pub range: f64,
+    /// Main only: the range that keeps the reserve mission's energy, m.
+    pub range_with_reserve: Option<f64>,
+    pub status: Status,
+    pub reason: String,
+}
+
+impl MissionResult {
+    /// Drawn power of a rotor power, W.
+    pub fn drawn(&self, rotor_power: f64) -> f64 {
+        rotor_power / self.efficiency
+    }
+
+    /// Peak drawn power over the mission, W.
+    pub fn peak_power(&self) -> f64 {
+        self.segments
+            .iter()
+            .map(|s| s.peak_power)
+            .fold(0.0, f64::max)
+            / self.efficiency
+    }
+
+    pub fn segment(&self, kind: SegmentKind) -> Option<&SegmentResult> {
+        self.segments.iter().find(|s| s.kind == kind)
+    }
+
+    /// Drawn energy of the cruise, J.
+    pub fn cruise_energy(&self) -> f64 {
+        self.total_energy - self.noncruise_energy
+    }
+}
+
+/// Static hover (no speed, no acceleration) at altitude `h`: rotor power, W.
+pub fn hover_power(aircraft: &Aircraft, atmosphere: Atmosphere, h: f64) -> f64 {
+    let modes = vec![Mode::Free; aircraft.groups.len()];
+    let trim = aircraft
+        .layout
+        .trim(&modes, 0.0, [0.0, aircraft.mass * G, 0.0]);
+    let rho = atmosphere.density(h);
+    aircraft
+        .groups
+        .iter()
+        .zip(&trim.thrust)
+        .map(|(g, t)| {
+            let op = OperatingPoint {
+                thrust: t.magnitude() / g.count as f64,
+                axial_velocity: 0.0,
+                inplane_velocity: 0.0,
+                density: rho,
+            };
+            g.rotor.power(&op).total * g.count as f64
+        })
+        .sum()
+}
+
+/// Flies the main mission and its reserve with one landing (Table 1, Eq. 36).
+pub fn evaluate(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    landing: Landing,
+    settings: Settings,
+) -> (MissionResult, MissionResult) {
+    let eta = settings.basis.efficiency(aircraft);
+    let fly = |mission| {
+        let segments: Vec<SegmentResult> = params
+            .plan(mission, landing)
+            .iter()
+            .map(|plan| fly_segment(aircraft, plan, settings.atmosphere, params.dt_s))
+            .collect();
+        let noncruise: f64 = segments
+            .iter()
+            .filter(|s| s.kind != SegmentKind::Cruise)
+            .map(|s| s.energy)
+            .sum::<f64>()
+            / eta;
+        let cruise_power = segments
+            .iter()
+            .find(|s| s.kind == SegmentKind::Cruise)
+            .map_or(0.0, |s| s.trace.power[0]);
+        (segments, noncruise, cruise_power)
+    };
+    let (mut main_segments, main_nc, main_pc) = fly(Mission::Main);
+    let (mut res_segments, res_nc, res_pc) = fly(Mission::Reserve);
+    let v = params.cruise_speed_mps;
+    let f = params.reserve_range_fraction;
+    let energy = aircraft.battery_energy;
+    let (main_pd, res_pd) = (main_pc / eta, res_pc / eta);
+
+    // Eq. 36: Range = (energy left for cruise) / (cruise power) x cruise speed.
+    let main_cruise_energy = energy - main_nc;
+    let range = (main_cruise_energy / main_pd * v).max(0.0);
+    // Keeping the reserve: E = E_nc,main + E_nc,res + R (P_main + f P_res) / V.
+    let range_kept = ((energy - main_nc - res_nc) * v / (main_pd + f * res_pd)).max(0.0);
+    set_cruise(&mut main_segments, range / v);
+    set_cruise(&mut res_segments, f * range_kept / v);
+
+    let hover = hover_power(aircraft, settings.atmosphere, params.hover_altitude_m);
+    let finish = |mission, segments: Vec<SegmentResult>, nc: f64, pc: f64, range: f64, kept| {
+        let total = nc
+            + segments
+                .iter()
+                .filter(|s| s.kind == SegmentKind::Cruise)
+                .map(|s| s.energy)
+                .sum::<f64>()
+                / eta;
+        let (status, mut reason) = judge(&segments);
+        let mut status = status;
+        if mission == Mission::Main && main_cruise_energy <= 0.0 {
+            status = Status::Failed;
+            let msg = format!(
+                "non-cruise segments draw {:.1} kWh of {:.1} kWh available",
+                nc / 3.6e6,
+                energy / 3.6e6
+            );
+            reason = if reason.is_empty() {
+                msg
+            } else {
+                format!("{msg}; {reason}")
+            };
+        }
+        MissionResult {
+            mission,
+            landing,
+            segments,
+            efficiency: eta,
+            hover_rotor_power: hover,
+            cruise_rotor_power: pc,
+            total_energy: total,
+            noncruise_energy: nc,
+            range,
+            range_with_reserve: kept,
+            status,
+            reason,
+        }
+    };
+    let main = finish(
+        Mission::Main,
+        main_segments,
+        main_nc,
+        main_pc,
+        range,
+        Some(range_kept),
+    );
+    let reserve = finish(
+        Mission::Reserve,
+        res_segments,
+        res_nc,
+        res_pc,
+        f * range_kept,
+        None,
+    );
+    (main, reserve)
+}
+
+fn set_cruise(segments: &mut [SegmentResult], duration: f64) {
+    for s in segments
+        .iter_mut()
+        .filter(|s| s.kind == SegmentKind::Cruise)
+    {
+        s.set_steady_duration(duration);
+    }
+}
+
+/// Status and reason from the segments' flags.
+fn judge(segments: &[SegmentResult]) -> (Status, String) {
+    let mut status = Status::Ok;
+    let mut reasons = Vec::new();
+    for s in segments {
+        let failing = s.flags & (flag::NO_TRIM | flag::THRUST_LIMIT);
+        if failing != 0 {
+            status = Status::Failed;
+            reasons.push(format!(
+                "{} in {} ({} steps from t = {:.1} s)",
+                flag::names(failing).join("+"),
+                s.kind.name(),
+                s.failed_steps,
+                s.first_failure.unwrap_or(0.0)
+            ));
+        }
+        if s.flags & flag::VORTEX_RING != 0 {
+            if status == Status::Ok {
+                status = Status::Warning;
+            }
+            reasons.push(format!(
+                "vortex_ring in {} (momentum theory unreliable)",
+                s.kind.name()
+            ));
+        }
+    }
+    (status, reasons.join("; "))
+}

@@ -1,0 +1,380 @@
+//! The step loop: kinematics (Eqs. 16-18) -> wing (Eqs. 10-15) -> trim (Eqs. 28-33) -> rotor
+//! power (Eqs. 1-7), once per time step, recorded as columns. Energy integrates the steps.
+//! Holds no equations of its own beyond joining the physics; writes no files.
+
+use super::plan::{Attitude, SegmentKind, SegmentPlan};
+use crate::catalog::Aircraft;
+use crate::physics::atmosphere::Atmosphere;
+use crate::physics::rotor::OperatingPoint;
+use crate::physics::trim::{Mode, Role, Trim};
+use crate::physics::G;
+
+/// Step flags (a bit set).
+pub mod flag {
+    /// The rotors cannot balance forces and moment (residual above tolerance).
+    pub const NO_TRIM: u32 = 1;
+    /// A rotor is asked for more than its maximum thrust.
+    pub const THRUST_LIMIT: u32 = 2;
+    /// A rotor descends through its own wake (vortex ring band): momentum theory is unreliable.
+    pub const VORTEX_RING: u32 = 4;
+    /// Names of the set bits, for reasons and logs.
+    pub fn names(bits: u32) -> Vec<&'static str> {
+        let mut v = Vec::new();
+        if bits & NO_TRIM != 0 {
+            v.push("no_trim");
+        }
+        if bits & THRUST_LIMIT != 0 {
+            v.push("thrust_limit");
+        }
+        if bits & VORTEX_RING != 0 {
+            v.push("vortex_ring");
+        }
+        v
+    }
+}
+
+/// Unbalanced force allowed before a step counts as untrimmed, as a share of weight.
+pub const TRIM_TOLERANCE: f64 = 1e-6;
+
+/// Per rotor group, one value per step.
+#[derive(Debug, Clone, Default)]
+pub struct GroupTrace {
+    /// Group thrust, inertial components, N.
+    pub thrust_x: Vec<f64>,
+    pub thrust_z: Vec<f64>,
+    /// Group thrust magnitude, N.
+    pub thrust: Vec<f64>,
+    /// Shaft angle from body x, rad (90 deg = vertical).
+    pub shaft: Vec<f64>,
+    /// Group powers (all its rotors), W.
+    pub induced: Vec<f64>,
+    pub profile: Vec<f64>,
+    pub motion: Vec<f64>,
+    pub total: Vec<f64>,
+}
+
+/// A segment's time history, as columns (SI units, angles in rad).
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    /// Time from the segment start, s.
+    pub t: Vec<f64>,
+    /// Horizontal distance from the segment start, m (Eq. 18).
+    pub x: Vec<f64>,
+    /// Altitude, m.
+    pub h: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vz: Vec<f64>,
+    pub ax: Vec<f64>,
+    pub az: Vec<f64>,
+    pub pitch: Vec<f64>,
+    pub gamma: Vec<f64>,
+    pub alpha: Vec<f64>,
+    pub cl: Vec<f64>,
+    pub cd: Vec<f64>,
+    pub lift: Vec<f64>,
+    pub drag: Vec<f64>,
+    /// Shaft power of all rotors, W.
+    pub power: Vec<f64>,
+    /// Largest unbalanced force, N.
+    pub imbalance: Vec<f64>,
+    pub flags: Vec<u32>,
+    pub groups: Vec<GroupTrace>,
+}
+
+impl Trace {
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// A flown segment.
+#[derive(Debug, Clone)]
+pub struct SegmentResult {
+    pub kind: SegmentKind,
+    /// s.
+    pub duration: f64,
+    /// Shaft energy, J (trapezoidal over the steps).
+    pub energy: f64,
+    /// W.
+    pub peak_power: f64,
+    /// Horizontal distance, m.
+    pub distance: f64,
+    /// Union of step flags.
+    pub flags: u32,
+    /// Steps with a flag that fails the trim (NO_TRIM or THRUST_LIMIT).
+    pub failed_steps: usize,
+    /// Time of the first failed step, s from the segment start.
+    pub first_failure: Option<f64>,
+    /// For cruise, the one steady step (steady flight repeats it); otherwise every step.
+    pub trace: Trace,
+}
+
+impl SegmentResult {
+    /// Mean shaft power, W.
+    pub fn mean_power(&self) -> f64 {
+        if self.duration > 0.0 {
+            self.energy / self.duration
+        } else {
+            self.trace.power.first().copied().unwrap_or(0.0)
+        }
+    }
+}
+
+/// Everything a step computes.
+#[derive(Debug, Clone)]
+struct Step {
+    t: f64,
+    h: f64,
+    vx: f64,
+    vz: f64,
+    ax: f64,
+    az: f64,
+    wing: crate::physics::wing::WingState,
+    trim: Trim,
+    imbalance: f64,
+    flags: u32,
+}
+
+/// Trim modes of each group in a segment with this attitude.
+fn modes(aircraft: &Aircraft, attitude: Attitude) -> Vec<Mode> {
+    aircraft
+        .groups
+        .iter()
+        .map(|g| match (attitude, g.role) {
+            (Attitude::Fixed(_), _) => Mode::Free,
+            (Attitude::WingBorne, Role::Lift) => Mode::Idle,
+            (Attitude::WingBorne, Role::Tilt) => Mode::Held(0.0),
+            (Attitude::WingBorne, Role::Pusher) => Mode::Free,
+        })
+        .collect()
+}
+
+/// One time step at `t` into the segment (Eqs. 16-18, 10-15, 28-33).
+fn step(
+    aircraft: &Aircraft,
+    plan: &SegmentPlan,
+    modes: &[Mode],
+    atmosphere: Atmosphere,
+    t: f64,
+    guess: f64,
+) -> Step {
+    let alt = plan.altitude.at(t);
+    let spd = plan.speed.at(t);
+    let (vx, vz, ax, az) = (spd.value, alt.rate, spd.rate, alt.accel);
+    let rho = atmosphere.density(alt.value);
+    let m = aircraft.mass;
+    let weight = m * G;
+    // Eq. 16: rotors supply m a - (wing + fuselage) - weight; aero forces act at the CG.
+    let required = |pitch: f64| {
+        let w = aircraft.wing.state(vx, vz, pitch, rho);
+        [m * ax - w.force_x, m * az + weight - w.force_z, 0.0]
+    };
+    let trim = match plan.attitude {
+        Attitude::Fixed(p) => aircraft.layout.trim(modes, p, required(p)),
+        Attitude::WingBorne => aircraft
+            .layout
+            .trim_pitch_free(modes, guess, 30f64.to_radians(), required)
+            .unwrap_or_else(|| aircraft.layout.trim(modes, guess, required(guess))),
+    };
+    let wing = aircraft.wing.state(vx, vz, trim.pitch, rho);
+    let imbalance = trim.imbalance(&aircraft.layout);
+    let mut flags = if imbalance > TRIM_TOLERANCE * weight {
+        flag::NO_TRIM
+    } else {
+        0
+    };
+    for (g, th) in aircraft.groups.iter().zip(&trim.thrust) {
+        if th.magnitude() / g.count as f64 > g.max_thrust * (1.0 + 1e-12) {
+            flags |= flag::THRUST_LIMIT;
+        }
+    }
+    Step {
+        t,
+        h: alt.value,
+        vx,
+        vz,
+        ax,
+        az,
+        wing,
+        trim,
+        imbalance,
+        flags,
+    }
+}
+
+/// Adds a step's values to the trace, with the rotor powers it implies.
+fn record(
+    aircraft: &Aircraft,
+    modes: &[Mode],
+    atmosphere: Atmosphere,
+    s: &Step,
+    x: f64,
+    trace: &mut Trace,
+) -> u32 {
+    let rho = atmosphere.density(s.h);
+    let mut power = 0.0;
+    let mut flags = s.flags;
+    for (i, (g, th)) in aircraft.groups.iter().zip(&s.trim.thrust).enumerate() {
+        let magnitude = th.magnitude();
+        let shaft = if magnitude > 0.0 {
+            th.body_z.atan2(th.body_x)
+        } else {
+            match (g.role, modes[i]) {
+                (_, Mode::Held(tau)) => tau,
+                (Role::Pusher, _) => 0.0,
+                _ => std::f64::consts::FRAC_PI_2,
+            }
+        };
+        // Thrust axis in inertial axes; the rotor moves with the aircraft through still air.
+        let (ns, nc) = (s.trim.pitch + shaft).sin_cos();
+        let op = OperatingPoint {
+            thrust: magnitude / g.count as f64,
+            axial_velocity: s.vx * nc + s.vz * ns,
+            inplane_velocity: (s.vx * ns - s.vz * nc).abs(),
+            density: rho,
+        };
+        let p = g.rotor.power(&op);
+        if p.vortex_ring {
+            flags |= flag::VORTEX_RING;
+        }
+        let n = g.count as f64;
+        let gt = &mut trace.groups[i];
+        gt.thrust_x.push(th.x);
+        gt.thrust_z.push(th.z);
+        gt.thrust.push(magnitude);
+        gt.shaft.push(shaft);
+        gt.induced.push(p.induced * n);
+        gt.profile.push(p.profile * n);
+        gt.motion.push(p.motion * n);
+        gt.total.push(p.total * n);
+        power += p.total * n;
+    }
+    trace.t.push(s.t);
+    trace.x.push(x);
+    trace.h.push(s.h);
+    trace.vx.push(s.vx);
+    trace.vz.push(s.vz);
+    trace.ax.push(s.ax);
+    trace.az.push(s.az);
+    trace.pitch.push(s.trim.pitch);
+    trace.gamma.push(s.wing.gamma);
+    trace.alpha.push(s.wing.alpha);
+    trace.cl.push(s.wing.cl);
+    trace.cd.push(s.wing.cd);
+    trace.lift.push(s.wing.lift);
+    trace.drag.push(s.wing.drag);
+    trace.power.push(power);
+    trace.imbalance.push(s.imbalance);
+    trace.flags.push(flags);
+    flags
+}
+
+fn empty_trace(aircraft: &Aircraft, capacity: usize) -> Trace {
+    let group = || GroupTrace {
+        thrust_x: Vec::with_capacity(capacity),
+        thrust_z: Vec::with_capacity(capacity),
+        thrust: Vec::with_capacity(capacity),
+        shaft: Vec::with_capacity(capacity),
+        induced: Vec::with_capacity(capacity),
+        profile: Vec::with_capacity(capacity),
+        motion: Vec::with_capacity(capacity),
+        total: Vec::with_capacity(capacity),
+    };
+    Trace {
+        groups: aircraft.groups.iter().map(|_| group()).collect(),
+        ..Trace::default()
+    }
+}
+
+const FAILING: u32 = flag::NO_TRIM | flag::THRUST_LIMIT;
+
+/// Flies a segment with time step `dt` (the last step shortened to end exactly at the duration).
+pub fn fly_segment(
+    aircraft: &Aircraft,
+    plan: &SegmentPlan,
+    atmosphere: Atmosphere,
+    dt: f64,
+) -> SegmentResult {
+    let modes = modes(aircraft, plan.attitude);
+    if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
+        return steady(aircraft, plan, &modes, atmosphere);
+    }
+    let n = (plan.duration / dt - 1e-9).ceil().max(1.0) as usize;
+    let mut trace = empty_trace(aircraft, n + 1);
+    let (mut x, mut energy, mut peak, mut union, mut failed, mut first) =
+        (0.0, 0.0, 0.0f64, 0, 0, None);
+    let mut prev: Option<(f64, f64, f64)> = None; // (t, vx, power)
+    let mut guess = 0.0;
+    for i in 0..=n {
+        let t = if i == n { plan.duration } else { i as f64 * dt };
+        let s = step(aircraft, plan, &modes, atmosphere, t, guess);
+        guess = s.trim.pitch;
+        if let Some((t0, vx0, _)) = prev {
+            x += 0.5 * (vx0 + s.vx) * (t - t0); // Eq. 18, trapezoidal
+        }
+        let f = record(aircraft, &modes, atmosphere, &s, x, &mut trace);
+        let p = *trace.power.last().expect("just pushed");
+        if let Some((t0, _, p0)) = prev {
+            energy += 0.5 * (p0 + p) * (t - t0);
+        }
+        peak = peak.max(p);
+        union |= f;
+        if f & FAILING != 0 {
+            failed += 1;
+            first.get_or_insert(t);
+        }
+        prev = Some((t, s.vx, p));
+    }
+    SegmentResult {
+        kind: plan.kind,
+        duration: plan.duration,
+        energy,
+        peak_power: peak,
+        distance: x,
+        flags: union,
+        failed_steps: failed,
+        first_failure: first,
+        trace,
+    }
+}
+
+/// Steady flight (cruise): one trimmed step stands for the whole segment.
+fn steady(
+    aircraft: &Aircraft,
+    plan: &SegmentPlan,
+    modes: &[Mode],
+    atmosphere: Atmosphere,
+) -> SegmentResult {
+    let mut trace = empty_trace(aircraft, 1);
+    let s = step(aircraft, plan, modes, atmosphere, 0.0, 0.0);
+    let f = record(aircraft, modes, atmosphere, &s, 0.0, &mut trace);
+    let p = trace.power[0];
+    let failed = usize::from(f & FAILING != 0);
+    let mut r = SegmentResult {
+        kind: plan.kind,
+        duration: 0.0,
+        energy: 0.0,
+        peak_power: p,
+        distance: 0.0,
+        flags: f,
+        failed_steps: failed,
+        first_failure: (failed > 0).then_some(0.0),
+        trace,
+    };
+    r.set_steady_duration(plan.duration);
+    r
+}
+
+impl SegmentResult {
+    /// Sets a steady segment's duration, and with it its energy and distance.
+    pub fn set_steady_duration(&mut self, duration: f64) {
+        let duration = duration.max(0.0);
+        self.duration = duration;
+        self.energy = self.trace.power[0] * duration;
+        self.distance = self.trace.vx[0] * duration;
+    }
+}

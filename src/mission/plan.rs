@@ -1,0 +1,398 @@
+//! Missions as segment plans: the paper's Table 1 (main and reserve), with the trajectory
+//! coefficients of Table 5 and the non-vertical landing of Eqs. 34-35. Builds plans only;
+//! flying them is `fly`'s job.
+
+use super::trajectory::Profile;
+use serde::{Deserialize, Serialize};
+
+/// Main mission or reserve (Table 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mission {
+    Main,
+    Reserve,
+}
+
+/// How the transition descent ends (Sec. 3.2.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Landing {
+    /// Mirror of the climb, level attitude (Table 5's Eq. 27 coefficients).
+    Vertical,
+    /// Linear glide at the pitch of Eq. 35.
+    NonVertical,
+}
+
+/// The flight phases, as the paper consolidates them (Sec. 2.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SegmentKind {
+    HoverClimb,
+    TransitionClimb,
+    Cruise,
+    TransitionDescent,
+    HoverDescent,
+}
+
+impl Mission {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mission::Main => "main",
+            Mission::Reserve => "reserve",
+        }
+    }
+}
+
+impl Landing {
+    pub fn name(self) -> &'static str {
+        match self {
+            Landing::Vertical => "vertical",
+            Landing::NonVertical => "non_vertical",
+        }
+    }
+}
+
+impl SegmentKind {
+    pub const ALL: [SegmentKind; 5] = [
+        SegmentKind::HoverClimb,
+        SegmentKind::TransitionClimb,
+        SegmentKind::Cruise,
+        SegmentKind::TransitionDescent,
+        SegmentKind::HoverDescent,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SegmentKind::HoverClimb => "hover_climb",
+            SegmentKind::TransitionClimb => "transition_climb",
+            SegmentKind::Cruise => "cruise",
+            SegmentKind::TransitionDescent => "transition_descent",
+            SegmentKind::HoverDescent => "hover_descent",
+        }
+    }
+}
+
+/// How the pitch attitude is set in a segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Attitude {
+    /// Held at this pitch, rad (0: the level transitions of Secs. 3.2.1-3.2.2).
+    Fixed(f64),
+    /// Wing-borne steady flight: lift rotors stopped, tilt rotors at 0 deg, pitch solved.
+    WingBorne,
+}
+
+/// One segment to fly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentPlan {
+    pub kind: SegmentKind,
+    /// Duration, s. For cruise it is set by the energy budget (Eq. 36) after the rest is flown.
+    pub duration: f64,
+    /// Altitude above ground, m.
+    pub altitude: Profile,
+    /// Horizontal speed, m/s.
+    pub speed: Profile,
+    pub attitude: Attitude,
+}
+
+/// Eq. 27 coefficients for one trajectory (Table 5): `a` for altitude and speed, shared `b`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Coefficients {
+    pub a_altitude_s: f64,
+    pub a_speed_s: f64,
+    pub b: f64,
+}
+
+/// Altitudes and durations of one mission (Table 1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Leg {
+    pub cruise_altitude_m: f64,
+    pub hover_climb_s: f64,
+    /// Takeoff transition + cruise climb (Table 1), consolidated.
+    pub transition_climb_s: f64,
+    /// Cruise descent + descent transition (Table 1), consolidated; the vertical landing's.
+    pub transition_descent_s: f64,
+    pub hover_descent_s: f64,
+}
+
+/// Everything about the missions that is not the aircraft.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MissionParams {
+    /// Cruise speed, m/s (Sec. 3.2: 70).
+    pub cruise_speed_mps: f64,
+    /// Altitude of the hover segments' top, m (Table 1: 15.24).
+    pub hover_altitude_m: f64,
+    pub main: Leg,
+    pub reserve: Leg,
+    /// Reserve cruise distance as a share of the main mission's range (Sec. 2.1: 0.1).
+    pub reserve_range_fraction: f64,
+    /// Transition climb (Table 5).
+    pub climb: Coefficients,
+    /// Transition descent with vertical landing (Table 5).
+    pub descent: Coefficients,
+    /// Sink rate of the non-vertical landing, m/s (Eq. 34: (457.2 - 15.24) / 300).
+    pub non_vertical_sink_mps: f64,
+    /// Horizontal speed that sets the glide pitch of Eq. 35, m/s (the paper's 50).
+    pub non_vertical_pitch_speed_mps: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+}
+
+impl Default for MissionParams {
+    fn default() -> Self {
+        MissionParams {
+            cruise_speed_mps: 70.0,
+            hover_altitude_m: 15.24,
+            main: Leg {
+                cruise_altitude_m: 457.2,
+                hover_climb_s: 6.0,
+                transition_climb_s: 30.0 + 174.0,
+                transition_descent_s: 174.0 + 30.0,
+                hover_descent_s: 10.0,
+            },
+            reserve: Leg {
+                cruise_altitude_m: 152.4,
+                hover_climb_s: 6.0,
+                transition_climb_s: 30.0 + 54.0,
+                transition_descent_s: 54.0 + 30.0,
+                hover_descent_s: 10.0,
+            },
+            reserve_range_fraction: 0.1,
+            climb: Coefficients {
+                a_altitude_s: 100.0,
+                a_speed_s: 100.0,
+                b: 3.0,
+            },
+            descent: Coefficients {
+                a_altitude_s: 110.0,
+                a_speed_s: 143.0,
+                b: 3.0,
+            },
+            non_vertical_sink_mps: (457.2 - 15.24) / 300.0,
+            non_vertical_pitch_speed_mps: 50.0,
+            dt_s: 0.1,
+        }
+    }
+}
+
+impl MissionParams {
+    pub fn leg(&self, mission: Mission) -> &Leg {
+        match mission {
+            Mission::Main => &self.main,
+            Mission::Reserve => &self.reserve,
+        }
+    }
+
+    /// Checks that every number can be flown; the error names the field.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err((
+                    name.to_string(),
+                    format!("must be a positive finite number, got {v}"),
+                ))
+            }
+        };
+        positive("cruise_speed_mps", self.cruise_speed_mps)?;
+        positive("hover_altitude_m", self.hover_altitude_m)?;
+        positive("dt_s", self.dt_s)?;
+        positive("non_vertical_sink_mps", self.non_vertical_sink_mps)?;
+        positive(
+            "non_vertical_pitch_speed_mps",
+            self.non_vertical_pitch_speed_mps,
+        )?;
+        if !(self.reserve_range_fraction.is_finite() && self.reserve_range_fraction >= 0.0) {
+            return Err(("reserve_range_fraction".into(), "must be >= 0".into()));
+        }
+        for (leg, l) in [("main", &self.main), ("reserve", &self.reserve)] {
+            positive(&format!("{leg}.hover_climb_s"), l.hover_climb_s)?;
+            positive(&format!("{leg}.transition_climb_s"), l.transition_climb_s)?;
+            positive(
+                &format!("{leg}.transition_descent_s"),
+                l.transition_descent_s,
+            )?;
+            positive(&format!("{leg}.hover_descent_s"), l.hover_descent_s)?;
+            if !(l.cruise_altitude_m.is_finite() && l.cruise_altitude_m > self.hover_altitude_m) {
+                return Err((
+                    format!("{leg}.cruise_altitude_m"),
+                    "must be above hover_altitude_m".into(),
+                ));
+            }
+        }
+        for (name, c) in [("climb", &self.climb), ("descent", &self.descent)] {
+            positive(&format!("{name}.a_altitude_s"), c.a_altitude_s)?;
+            positive(&format!("{name}.a_speed_s"), c.a_speed_s)?;
+            positive(&format!("{name}.b"), c.b)?;
+        }
+        Ok(())
+    }
+
+    /// The segments of a mission, in order; cruise's duration is left at zero (set by Eq. 36).
+    ///
+    /// Readings of Table 1 taken here: hover segments climb or sink at a constant rate; the
+    /// transition trajectories join the hover top to the cruise state exactly (Eq. 27 normalised
+    /// by g(T), so C1 is the segment's change: 441.96 m for the main climb, which Table 5 rounds
+    /// to 460); the reserve's shorter transitions scale Table 5's `a` by the duration ratio.
+    pub fn plan(&self, mission: Mission, landing: Landing) -> Vec<SegmentPlan> {
+        let leg = self.leg(mission);
+        let (h0, h1, v) = (
+            self.hover_altitude_m,
+            leg.cruise_altitude_m,
+            self.cruise_speed_mps,
+        );
+        let scale = |t: f64| t / self.main.transition_climb_s;
+        let level = Attitude::Fixed(0.0);
+        let climb_t = leg.transition_climb_s;
+        let c = self.climb;
+        let mut segments = vec![
+            SegmentPlan {
+                kind: SegmentKind::HoverClimb,
+                duration: leg.hover_climb_s,
+                altitude: Profile::Linear {
+                    from: 0.0,
+                    to: h0,
+                    duration: leg.hover_climb_s,
+                },
+                speed: Profile::Hold(0.0),
+                attitude: level,
+            },
+            SegmentPlan {
+                kind: SegmentKind::TransitionClimb,
+                duration: climb_t,
+                altitude: Profile::Smooth {
+                    from: h0,
+                    to: h1,
+                    a: c.a_altitude_s * scale(climb_t),
+                    b: c.b,
+                    duration: climb_t,
+                    mirrored: false,
+                },
+                speed: Profile::Smooth {
+                    from: 0.0,
+                    to: v,
+                    a: c.a_speed_s * scale(climb_t),
+                    b: c.b,
+                    duration: climb_t,
+                    mirrored: false,
+                },
+                attitude: level,
+            },
+            SegmentPlan {
+                kind: SegmentKind::Cruise,
+                duration: 0.0,
+                altitude: Profile::Hold(h1),
+                speed: Profile::Hold(v),
+                attitude: Attitude::WingBorne,
+            },
+        ];
+        segments.push(match landing {
+            Landing::Vertical => {
+                let t = leg.transition_descent_s;
+                let d = self.descent;
+                let k = t / self.main.transition_descent_s;
+                SegmentPlan {
+                    kind: SegmentKind::TransitionDescent,
+                    duration: t,
+                    altitude: Profile::Smooth {
+                        from: h1,
+                        to: h0,
+                        a: d.a_altitude_s * k,
+                        b: d.b,
+                        duration: t,
+                        mirrored: true,
+                    },
+                    speed: Profile::Smooth {
+                        from: v,
+                        to: 0.0,
+                        a: d.a_speed_s * k,
+                        b: d.b,
+                        duration: t,
+                        mirrored: true,
+                    },
+                    attitude: level,
+                }
+            }
+            Landing::NonVertical => {
+                // Eq. 34: constant sink; Eq. 35: pitch held at the glide angle at the reference speed.
+                let t = (h1 - h0) / self.non_vertical_sink_mps;
+                let pitch =
+                    -(self.non_vertical_sink_mps / self.non_vertical_pitch_speed_mps).atan();
+                SegmentPlan {
+                    kind: SegmentKind::TransitionDescent,
+                    duration: t,
+                    altitude: Profile::Linear {
+                        from: h1,
+                        to: h0,
+                        duration: t,
+                    },
+                    speed: Profile::Linear {
+                        from: v,
+                        to: 0.0,
+                        duration: t,
+                    },
+                    attitude: Attitude::Fixed(pitch),
+                }
+            }
+        });
+        segments.push(SegmentPlan {
+            kind: SegmentKind::HoverDescent,
+            duration: leg.hover_descent_s,
+            altitude: Profile::Linear {
+                from: h0,
+                to: 0.0,
+                duration: leg.hover_descent_s,
+            },
+            speed: Profile::Hold(0.0),
+            attitude: level,
+        });
+        segments
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_1_main_mission_joins_up() {
+        let p = MissionParams::default();
+        let segs = p.plan(Mission::Main, Landing::Vertical);
+        assert_eq!(
+            segs.iter().map(|s| s.kind).collect::<Vec<_>>(),
+            SegmentKind::ALL
+        );
+        // Each segment starts where the last one ended (altitude and speed).
+        for w in segs.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            let end = (
+                a.altitude.at(a.duration).value,
+                a.speed.at(a.duration).value,
+            );
+            let start = (b.altitude.at(0.0).value, b.speed.at(0.0).value);
+            if a.kind != SegmentKind::Cruise {
+                assert!(
+                    (end.0 - start.0).abs() < 1e-9 && (end.1 - start.1).abs() < 1e-9,
+                    "{:?}",
+                    a.kind
+                );
+            }
+        }
+        assert_eq!(segs[1].duration, 204.0);
+    }
+
+    #[test]
+    fn eq_34_35_non_vertical_descent() {
+        // Eq. 34: 441.96 m at 1.4732 m/s takes 300 s; Eq. 35: atan(1.47 / 50) = 1.68 deg.
+        let p = MissionParams::default();
+        let d = p.plan(Mission::Main, Landing::NonVertical)[3];
+        assert!((d.duration - 300.0).abs() < 1e-9);
+        match d.attitude {
+            Attitude::Fixed(pitch) => assert!((pitch.to_degrees() + 1.688).abs() < 1e-3),
+            other => panic!("{other:?}"),
+        }
+    }
+}

@@ -1,0 +1,136 @@
+//! A batch of named, unit-tagged columns written as one zstd Parquet file, atomically: the file
+//! is written under a temporary name in the same folder and renamed into place when complete.
+
+use arrow::array::{ArrayRef, Float64Array, StringArray, UInt32Array};
+use arrow::datatypes::{DataType, Field, Schema};
+use arrow::record_batch::RecordBatch;
+use parquet::arrow::ArrowWriter;
+use parquet::basic::{Compression, ZstdLevel};
+use parquet::file::properties::WriterProperties;
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Columns under construction.
+#[derive(Default)]
+pub struct Columns {
+    fields: Vec<Field>,
+    arrays: Vec<ArrayRef>,
+    units: Vec<(String, String)>,
+}
+
+impl Columns {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Every column is nullable, so a schema never depends on the data (a failed row is nulls).
+    fn push(
+        &mut self,
+        name: &str,
+        unit: &str,
+        data_type: DataType,
+        nullable: bool,
+        array: ArrayRef,
+    ) {
+        let mut field = Field::new(name, data_type, nullable);
+        if !unit.is_empty() {
+            field = field.with_metadata(HashMap::from([("unit".to_string(), unit.to_string())]));
+            self.units.push((name.to_string(), unit.to_string()));
+        }
+        self.fields.push(field);
+        self.arrays.push(array);
+    }
+
+    /// A text column.
+    pub fn text<S: AsRef<str>>(
+        &mut self,
+        name: &str,
+        values: impl IntoIterator<Item = Option<S>>,
+    ) -> &mut Self {
+        let array: StringArray = values.into_iter().collect();
+        self.push(name, "", DataType::Utf8, true, Arc::new(array));
+        self
+    }
+
+    /// A float column with its unit ("" for dimensionless).
+    pub fn float(
+        &mut self,
+        name: &str,
+        unit: &str,
+        values: impl IntoIterator<Item = Option<f64>>,
+    ) -> &mut Self {
+        let array: Float64Array = values.into_iter().collect();
+        self.push(name, unit, DataType::Float64, true, Arc::new(array));
+        self
+    }
+
+    /// An unsigned integer column.
+    pub fn uint(&mut self, name: &str, values: impl IntoIterator<Item = Option<u32>>) -> &mut Self {
+        let array: UInt32Array = values.into_iter().collect();
+        self.push(name, "", DataType::UInt32, true, Arc::new(array));
+        self
+    }
+
+    /// "column=unit" pairs, comma separated, for the file's key-value metadata.
+    pub fn units(&self) -> String {
+        self.units
+            .iter()
+            .map(|(c, u)| format!("{c}={u}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+
+    /// The batch, with `metadata` and the units on its schema.
+    pub fn batch(
+        &self,
+        metadata: &[(String, String)],
+    ) -> Result<RecordBatch, arrow::error::ArrowError> {
+        let mut meta: HashMap<String, String> = metadata.iter().cloned().collect();
+        meta.insert("evtol.units".into(), self.units());
+        let schema = Schema::new(self.fields.clone()).with_metadata(meta);
+        RecordBatch::try_new(Arc::new(schema), self.arrays.clone())
+    }
+
+    /// Writes the batch to `path` atomically.
+    pub fn write(&self, path: &Path, metadata: &[(String, String)]) -> std::io::Result<()> {
+        let batch = self.batch(metadata).map_err(std::io::Error::other)?;
+        write_atomically(path, |file| {
+            let props = WriterProperties::builder()
+                .set_compression(Compression::ZSTD(
+                    ZstdLevel::try_new(3).map_err(std::io::Error::other)?,
+                ))
+                .build();
+            let mut writer = ArrowWriter::try_new(file, batch.schema(), Some(props))
+                .map_err(std::io::Error::other)?;
+            writer.write(&batch).map_err(std::io::Error::other)?;
+            writer.close().map_err(std::io::Error::other)?;
+            Ok(())
+        })
+    }
+}
+
+/// Calls `fill` on a temporary file beside `path`, syncs it, then renames it to `path`.
+/// On any error the temporary file is removed and `path` is left as it was.
+pub fn write_atomically(
+    path: &Path,
+    fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut file = std::fs::File::create(&tmp)?;
+        fill(&mut file)?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
