@@ -1,0 +1,205 @@
+//! Bad input: `evtol check` names the file, the field and the reason on one line and exits
+//! non-zero, never panics; a bad aircraft in a pipeline fails that aircraft, not the run.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn evtol() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_evtol"))
+}
+
+/// A scratch folder with the shipped airfoils and a copy of an aircraft file, edited.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("evtol-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("airfoils")).unwrap();
+    for f in ["du96_w180.csv", "naca64_618_360.csv"] {
+        std::fs::copy(
+            Path::new("catalog/airfoils").join(f),
+            dir.join("airfoils").join(f),
+        )
+        .unwrap();
+    }
+    dir
+}
+
+fn shipped() -> String {
+    std::fs::read_to_string("catalog/vx4-like.toml").unwrap()
+}
+
+/// Writes `text` as an aircraft file and checks it: returns (exit code, stderr).
+fn check_text(name: &str, text: &str) -> (i32, String) {
+    let dir = scratch(name);
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, text).unwrap();
+    let out = evtol().arg("check").arg(&file).output().unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Replaces the first line starting with `key =` (after `from`, if given) by `key = value`.
+fn set(text: &str, key: &str, value: &str, nth: usize) -> String {
+    let mut seen = 0;
+    text.lines()
+        .map(|l| {
+            if l.starts_with(&format!("{key} ")) || l.starts_with(&format!("{key}=")) {
+                seen += 1;
+                if seen == nth + 1 {
+                    return format!("{key} = {value}");
+                }
+            }
+            l.to_string()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn assert_one_line(name: &str, text: &str, field: &str, reason: &str) {
+    let (code, err) = check_text(name, text);
+    assert_ne!(code, 0, "{name}: expected failure");
+    assert_ne!(code, 101, "{name}: panicked: {err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "{name}: one line expected, got {err:?}");
+    assert!(
+        lines[0].contains(&format!("{name}.toml")),
+        "{name}: file not named: {err}"
+    );
+    assert!(
+        lines[0].contains(field),
+        "{name}: field {field} not named: {err}"
+    );
+    assert!(
+        lines[0].contains(reason),
+        "{name}: reason {reason:?} missing: {err}"
+    );
+}
+
+#[test]
+fn the_shipped_catalog_checks_clean() {
+    let out = evtol().args(["check", "catalog"]).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 5);
+}
+
+#[test]
+fn syntax_errors_unknown_keys_and_missing_fields() {
+    assert_one_line(
+        "syntax",
+        &shipped().replacen("mass_kg = 3175", "mass_kg = = 3175", 1),
+        "-",
+        "TOML syntax error at line",
+    );
+    assert_one_line(
+        "unknown",
+        &format!("{}\nwingspan = 3\n", shipped()).replacen("[wing]", "colour = \"red\"\n[wing]", 1),
+        "colour",
+        "unknown key",
+    );
+    assert_one_line(
+        "missing",
+        &shipped().replacen("mass_kg = 3175", "", 1),
+        "mass_kg",
+        "missing field",
+    );
+    assert_one_line(
+        "missingrotor",
+        &shipped().replacen("diameter_m = 3.1", "", 1),
+        "rotors[0].diameter_m",
+        "missing field",
+    );
+    assert_one_line(
+        "wrongtype",
+        &shipped().replacen("mass_kg = 3175", "mass_kg = \"heavy\"", 1),
+        "mass_kg",
+        "invalid type",
+    );
+}
+
+#[test]
+fn non_physical_numbers_name_their_field() {
+    for (key, nth, field) in [
+        ("mass_kg", 0, "mass_kg"),
+        ("battery_energy_kwh", 0, "battery_energy_kwh"),
+        ("area_m2", 0, "wing.area_m2"),
+        ("span_m", 0, "wing.span_m"),
+        ("diameter_m", 1, "rotors[1].diameter_m"),
+        ("tip_speed_mps", 0, "rotors[0].tip_speed_mps"),
+    ] {
+        for value in ["0", "-1.5", "nan", "inf"] {
+            let name = format!(
+                "bad{}{}",
+                key.replace('_', ""),
+                value.replace(['.', '-'], "m")
+            );
+            assert_one_line(
+                &name,
+                &set(&shipped(), key, value, nth),
+                field,
+                "must be a positive finite number",
+            );
+        }
+    }
+}
+
+#[test]
+fn zero_counts_and_missing_airfoils() {
+    assert_one_line(
+        "zerocount",
+        &set(&shipped(), "count", "0", 0),
+        "rotors[0].count",
+        "at least 1",
+    );
+    assert_one_line(
+        "zeroblades",
+        &set(&shipped(), "blades", "0", 1),
+        "rotors[1].blades",
+        "at least 1",
+    );
+    assert_one_line(
+        "negcount",
+        &set(&shipped(), "count", "-2", 0),
+        "rotors[0].count",
+        "invalid value",
+    );
+    assert_one_line(
+        "noairfoil",
+        &set(&shipped(), "airfoil", "\"airfoils/nope.csv\"", 0),
+        "wing.airfoil",
+        "cannot read",
+    );
+}
+
+#[test]
+fn a_folder_reports_every_bad_file_and_still_checks_the_rest() {
+    let dir = scratch("folder");
+    std::fs::write(dir.join("good.toml"), shipped()).unwrap();
+    std::fs::write(dir.join("bad1.toml"), set(&shipped(), "mass_kg", "0", 0)).unwrap();
+    std::fs::write(dir.join("bad2.toml"), "not toml at all [").unwrap();
+    let out = evtol().arg("check").arg(&dir).output().unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 2);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("good.toml"));
+}
+
+#[test]
+fn garbage_never_panics() {
+    // Arbitrary byte soup and truncations of a real file: an error line, never a panic.
+    let text = shipped();
+    for cut in (0..text.len())
+        .step_by(97)
+        .filter(|&c| text.is_char_boundary(c))
+    {
+        let (code, err) = check_text("cut", &text[..cut]);
+        assert_ne!(code, 101, "panic at cut {cut}: {err}");
+    }
+    let (code, _) = check_text("bytes", "\u{0}\u{1}\u{ff}=[[[");
+    assert_eq!(code, 1);
+}

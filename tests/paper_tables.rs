@@ -1,0 +1,177 @@
+//! The paper's tables reproduced from the shipped catalog and the fleet pipeline.
+//!
+//! Reading of the paper used throughout (see README, "Reading the paper"):
+//! - rotor power is Eqs. 1-7 with motion power along the thrust axis;
+//! - Table 10's "power to hover" is rotor power with no efficiency (Eqs. 3-6 give it to 0.2 %);
+//! - energy and Eq. 36's cruise power are drawn power, rotor power / propulsive efficiency 0.85
+//!   (power_basis = "propulsive"): Eq. 36 with Table 10's cruise powers and Table 11's shares
+//!   gives Table 11's ranges, so Table 10's cruise column is on the energy basis;
+//! - Alia-250-like with Table 9's two rotor diameters swapped (4 x 3.9 m lift, 2.15 m pusher).
+
+use evtol_mission::output::fleet::{summary_rows, SummaryRow};
+use evtol_mission::pipeline::Plan;
+use std::path::Path;
+use std::sync::OnceLock;
+
+fn fleet() -> &'static [SummaryRow] {
+    static ROWS: OnceLock<Vec<SummaryRow>> = OnceLock::new();
+    ROWS.get_or_init(|| {
+        let plan = Plan::load(Path::new("pipelines/fleet.toml")).expect("fleet pipeline loads");
+        summary_rows(&plan.run())
+    })
+}
+
+fn row(aircraft: &str, mission: &str, landing: &str) -> &'static SummaryRow {
+    fleet()
+        .iter()
+        .find(|r| {
+            r.aircraft == aircraft && r.mission == Some(mission) && r.landing == Some(landing)
+        })
+        .unwrap_or_else(|| panic!("no row {aircraft} {mission} {landing}"))
+}
+
+fn within(got: f64, paper: f64, tol: f64, what: &str) {
+    let err = got / paper - 1.0;
+    assert!(
+        err.abs() <= tol,
+        "{what}: {got:.1} vs paper {paper:.1} ({:+.1} %)",
+        100.0 * err
+    );
+}
+
+const A: (&str, &str) = ("alia-250-like", "non_vertical");
+const B: (&str, &str) = ("s4-like", "vertical");
+const C: (&str, &str) = ("vx4-like", "vertical");
+
+#[test]
+fn table_10_hover_power_within_3_percent() {
+    // Paper Table 10: 644.7, 409.7, 576.1 kW.
+    for ((id, landing), paper) in [(A, 644.7), (B, 409.7), (C, 576.1)] {
+        let r = row(id, "main", landing);
+        within(
+            r.hover_rotor_power_kw.unwrap(),
+            paper,
+            0.03,
+            &format!("{id} hover"),
+        );
+    }
+}
+
+#[test]
+fn table_10_cruise_power_within_10_percent() {
+    // Paper Table 10: 239.8, 196.1, 284.2 kW; drawn power (rotor power / 0.85).
+    for ((id, landing), paper) in [(A, 239.8), (B, 196.1), (C, 284.2)] {
+        let r = row(id, "main", landing);
+        within(
+            r.cruise_power_kw.unwrap(),
+            paper,
+            0.10,
+            &format!("{id} cruise"),
+        );
+    }
+}
+
+#[test]
+fn table_10_cruise_ordering_c_over_a_over_b() {
+    // Paper Sec. 3.3: "eVTOL (C) requires the most power, followed by eVTOL (A) and eVTOL (B)".
+    let p = |(id, l): (&str, &str)| row(id, "main", l).cruise_power_kw.unwrap();
+    assert!(
+        p(C) > p(A) && p(A) > p(B),
+        "C {} A {} B {}",
+        p(C),
+        p(A),
+        p(B)
+    );
+}
+
+#[test]
+fn table_11_range_of_a_within_10_percent_and_order_a_c_b() {
+    // Paper Table 11: A 184.3 km > C 139.9 km > B 124.2 km.
+    let range = |(id, l): (&str, &str)| row(id, "main", l).range_km.unwrap();
+    within(range(A), 184.3, 0.10, "A range");
+    assert!(
+        range(A) > range(C) && range(C) > range(B),
+        "A {} C {} B {}",
+        range(A),
+        range(C),
+        range(B)
+    );
+}
+
+#[test]
+fn table_11_ranges_of_b_and_c_follow_their_own_non_cruise_energy() {
+    // Where the paper cannot be matched (B +25 %, C +15 %), assert what the physics gives.
+    // Every aircraft flies the same Table 1 timeline, so non-cruise energy scales with hover
+    // power: the hours of hover-power-equivalent it takes agree within 25 % across A, B, C here.
+    // Table 11 and Table 10 together imply 0.081 h (A), 0.148 h (B), 0.122 h (C): B spends more
+    // non-cruise energy than A (60.5 vs 52.0 kWh) on 64 % of A's hover power, which no reading
+    // of the shared mission reproduces. See README, "Where the paper differs".
+    let hours = |(id, l): (&str, &str)| {
+        let r = row(id, "main", l);
+        r.noncruise_energy_kwh.unwrap() / r.hover_power_kw.unwrap()
+    };
+    let h = [hours(A), hours(B), hours(C)];
+    let (lo, hi) = (
+        h.iter().cloned().fold(f64::MAX, f64::min),
+        h.iter().cloned().fold(0.0, f64::max),
+    );
+    assert!(hi / lo < 1.25, "hover-equivalent hours {h:?}");
+    // And each range is Eq. 36 on its own energies: (E - E_nc) / P_cruise x 70 m/s.
+    for (id, l) in [A, B, C] {
+        let r = row(id, "main", l);
+        let eq36 = (r.total_energy_kwh.unwrap() - r.noncruise_energy_kwh.unwrap())
+            / r.cruise_power_kw.unwrap()
+            * 70.0
+            * 3.6;
+        assert!(
+            (r.range_km.unwrap() - eq36).abs() < 1e-9 * eq36,
+            "{id}: {} vs {eq36}",
+            r.range_km.unwrap()
+        );
+    }
+}
+
+#[test]
+fn table_6_vertical_landing_goes_further_both_within_10_percent() {
+    // Paper Table 6: 150.4 km vertical, 143.2 km non-vertical, 230 kWh, 70 m/s.
+    let v = row("generic-tilt", "main", "vertical");
+    let nv = row("generic-tilt", "main", "non_vertical");
+    within(v.range_km.unwrap(), 150.4, 0.10, "vertical landing range");
+    within(
+        nv.range_km.unwrap(),
+        143.2,
+        0.10,
+        "non-vertical landing range",
+    );
+    assert!(v.range_km > nv.range_km);
+    // Table 6's shares: cruise 68.7 % (vertical) vs 65.4 %: the vertical landing keeps more.
+    assert!(v.cruise_energy_share > nv.cruise_energy_share);
+    // The main mission spends all of the available energy (Eq. 36 flies the rest as cruise).
+    assert!((v.total_energy_kwh.unwrap() - 230.0).abs() < 1e-9);
+}
+
+#[test]
+fn reserve_is_ten_percent_of_the_main_range_kept() {
+    // Sec. 2.1: the reserve covers 10 % of the main range, at 152.4 m (Table 1).
+    for r in fleet().iter().filter(|r| r.mission == Some("main")) {
+        let reserve = row(&r.aircraft, "reserve", r.landing.unwrap());
+        let kept = r.range_with_reserve_km.unwrap();
+        assert!((reserve.range_km.unwrap() - 0.1 * kept).abs() < 1e-9 * kept);
+        assert!(
+            kept < r.range_km.unwrap(),
+            "keeping a reserve shortens the range"
+        );
+    }
+}
+
+#[test]
+fn every_paper_case_trims() {
+    // No step of the shipped fleet is left unbalanced or over a rotor's limit.
+    for r in fleet() {
+        assert_ne!(
+            r.status, "failed",
+            "{} {:?} {:?}: {}",
+            r.aircraft, r.mission, r.landing, r.reason
+        );
+    }
+}

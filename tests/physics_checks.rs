@@ -1,0 +1,140 @@
+//! Physics checks that need the shipped data: the polar extension against the NACA 64-618
+//! 360-degree table, and steady flight states that a hand calculation gives.
+
+use evtol_mission::catalog::{self, read_airfoil};
+use evtol_mission::mission::fly::fly_segment;
+use evtol_mission::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
+use evtol_mission::physics::airfoil::{viterna_cd_max, Polar, Provenance};
+use evtol_mission::physics::atmosphere::Atmosphere;
+use evtol_mission::physics::G;
+use std::path::Path;
+
+fn du96(aspect_ratio: f64) -> Polar {
+    let pts = read_airfoil(Path::new("catalog/airfoils/du96_w180.csv")).unwrap();
+    Polar::new(pts, viterna_cd_max(aspect_ratio)).unwrap()
+}
+
+#[test]
+fn du96_extension_lands_near_the_naca_64_618_table_at_90_deg() {
+    // The NACA 64-618 table (AirfoilPrep-extrapolated) has Cd 1.3587 at -90 and 1.4565 at +90 deg;
+    // a flat-plate extension of the DU 96-W-180 for the generic wing (AR 8.41) should be within 20 %.
+    let naca = Polar::new(
+        read_airfoil(Path::new("catalog/airfoils/naca64_618_360.csv")).unwrap(),
+        0.0,
+    )
+    .unwrap();
+    let du = du96(8.41);
+    for deg in [-90.0f64, 90.0] {
+        let (_, cd_naca) = naca.coefficients(deg.to_radians());
+        let (_, cd_du) = du.coefficients(deg.to_radians());
+        assert!(
+            (cd_du / cd_naca - 1.0).abs() < 0.20,
+            "{deg}: {cd_du} vs {cd_naca}"
+        );
+    }
+}
+
+#[test]
+fn du96_measured_points_are_kept_and_labelled() {
+    let pts = read_airfoil(Path::new("catalog/airfoils/du96_w180.csv")).unwrap();
+    let du = du96(8.41);
+    for p in &pts {
+        assert_eq!(du.coefficients(p.alpha), (p.cl, p.cd));
+        assert_eq!(du.provenance(p.alpha), Provenance::Measured);
+    }
+    assert_eq!(du.provenance(30f64.to_radians()), Provenance::Derived);
+    // Source facts (SOURCES.md): Cl(0) ~ 0.31, zero lift near -2.76 deg.
+    assert!((du.coefficients(0.0).0 - 0.31).abs() < 0.01);
+    assert!(du.coefficients((-2.76f64).to_radians()).0.abs() < 0.01);
+}
+
+#[test]
+fn polar_extension_is_continuous_over_the_whole_circle() {
+    // No jump anywhere in -180..180 deg at 0.01 deg resolution beyond what the slope allows.
+    let du = du96(8.41);
+    let mut prev = du.coefficients(-std::f64::consts::PI);
+    for i in 1..=36_000 {
+        let a = (-180.0 + 0.01 * i as f64).to_radians();
+        let c = du.coefficients(a);
+        assert!(
+            (c.0 - prev.0).abs() < 0.02 && (c.1 - prev.1).abs() < 0.02,
+            "jump at {} deg",
+            a.to_degrees()
+        );
+        prev = c;
+    }
+}
+
+#[test]
+fn cruise_is_wing_borne_and_balanced() {
+    // Steady level cruise (Eqs. 22-24): lift carries the weight, thrust equals drag, lift rotors stop.
+    let params = MissionParams::default();
+    for id in ["alia-250-like", "s4-like", "vx4-like", "generic-tilt"] {
+        let a = catalog::load(Path::new(&format!("catalog/{id}.toml"))).unwrap();
+        let plan = params.plan(Mission::Main, Landing::Vertical);
+        let cruise = plan.iter().find(|s| s.kind == SegmentKind::Cruise).unwrap();
+        let r = fly_segment(&a, cruise, Atmosphere::PaperConstant, params.dt_s);
+        let t = &r.trace;
+        let weight = a.mass * G;
+        let thrust_x: f64 = t.groups.iter().map(|g| g.thrust_x[0]).sum();
+        let thrust_z: f64 = t.groups.iter().map(|g| g.thrust_z[0]).sum();
+        assert!(
+            (t.lift[0] + thrust_z - weight).abs() < 1e-6 * weight,
+            "{id}: vertical balance"
+        );
+        assert!(
+            (thrust_x - t.drag[0]).abs() < 1e-6 * weight,
+            "{id}: thrust = drag"
+        );
+        for (g, gt) in a.groups.iter().zip(&t.groups) {
+            if g.role == evtol_mission::physics::trim::Role::Lift {
+                assert_eq!(gt.total[0], 0.0, "{id}: lift rotors stop in cruise");
+            }
+        }
+        // Hand check of the drag: q S (cd_section + cd_fuselage + k CL^2) with q = 0.5 1.225 70^2.
+        let q = 0.5 * 1.225 * 70.0 * 70.0;
+        let cl = t.lift[0] / (q * a.wing.area);
+        let (_, cd_section) = a.wing.polar.coefficients(t.alpha[0]);
+        let cd = cd_section
+            + a.wing.cd_fuselage
+            + cl * cl / (std::f64::consts::PI * a.wing.oswald * a.wing.aspect_ratio);
+        assert!((t.drag[0] - q * a.wing.area * cd).abs() < 1e-6 * t.drag[0]);
+    }
+}
+
+#[test]
+fn energy_converges_with_the_time_step() {
+    // Halving the step from 0.1 s to 0.05 s moves a transition's energy by well under 0.1 %.
+    let a = catalog::load(Path::new("catalog/generic-tilt.toml")).unwrap();
+    let params = MissionParams::default();
+    for landing in [Landing::Vertical, Landing::NonVertical] {
+        for seg in params
+            .plan(Mission::Main, landing)
+            .iter()
+            .filter(|s| s.kind != SegmentKind::Cruise)
+        {
+            let coarse = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.1).energy;
+            let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.05).energy;
+            assert!(
+                (coarse / fine - 1.0).abs() < 1e-3,
+                "{:?}: {coarse} vs {fine}",
+                seg.kind
+            );
+        }
+    }
+}
+
+#[test]
+fn isa_thins_the_air_at_cruise_altitude() {
+    // ISA density at 457.2 m is 1.1722 kg/m^3 (ISO 2533 table: 1.1730 at 450 m, 1.1673 at 500 m),
+    // 4.3 % below sea level: a thinner wing
+    // needs a higher lift coefficient, so the cruise pitch rises.
+    let a = catalog::load(Path::new("catalog/vx4-like.toml")).unwrap();
+    let params = MissionParams::default();
+    let plan = params.plan(Mission::Main, Landing::Vertical);
+    let cruise = plan.iter().find(|s| s.kind == SegmentKind::Cruise).unwrap();
+    let paper = fly_segment(&a, cruise, Atmosphere::PaperConstant, 0.1);
+    let isa = fly_segment(&a, cruise, Atmosphere::Isa, 0.1);
+    assert!((Atmosphere::Isa.density(457.2) - 1.1722).abs() < 2e-4);
+    assert!(isa.trace.pitch[0] > paper.trace.pitch[0]);
+}
