@@ -1,17 +1,14 @@
-//! `evtol`: run a pipeline, or check catalog files. Parses, runs, maps outcomes to exit codes:
-//! 0 all good, 1 an input or I/O error, 2 a usage error (clap), 3 a run in which some cases failed.
+//! `evtol`: run a pipeline, aggregate a sharded run, or check catalog files. Parses, runs, maps
+//! outcomes to exit codes: 0 all good, 1 an input or I/O error, 2 a usage error (clap), 3 a run
+//! in which some cases failed (their rows say why).
 
 use clap::{Parser, Subcommand};
-use evtol_mission::{catalog, output, pipeline};
+use evtol_mission::{batch, catalog, pipeline};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(
-    name = "evtol",
-    version,
-    about = "Whole-mission power, energy and range of eVTOL aircraft"
-)]
+#[command(name = "evtol", version, about = "Whole-mission power, energy and range of eVTOL aircraft")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -28,7 +25,22 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Evaluate shard K of N (K/N, 1-based) into part files; then `evtol aggregate`.
+        #[arg(long, value_parser = parse_shard)]
+        shard: Option<(usize, usize)>,
+        /// Write no per-step traces or rotor rows (summaries only).
+        #[arg(long)]
+        no_traces: bool,
         /// Print nothing but errors.
+        #[arg(long, short, conflicts_with = "verbose")]
+        quiet: bool,
+        /// Log every chunk and every failed case.
+        #[arg(long, short)]
+        verbose: bool,
+    },
+    /// Build summary, segments and fleet Parquet from the part files of a (sharded) run.
+    Aggregate {
+        dir: PathBuf,
         #[arg(long, short)]
         quiet: bool,
     },
@@ -39,61 +51,109 @@ enum Command {
     },
 }
 
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (k, n) = s.split_once('/').ok_or("expected K/N, e.g. 2/8")?;
+    let (k, n): (usize, usize) =
+        (k.trim().parse().map_err(|_| "K is not a number")?, n.trim().parse().map_err(|_| "N is not a number")?);
+    if n == 0 || k == 0 || k > n {
+        return Err(format!("{k}/{n}: need 1 <= K <= N"));
+    }
+    Ok((k, n))
+}
+
 fn main() -> ExitCode {
     match Cli::parse().command {
-        Command::Run {
-            pipeline,
-            out,
-            threads,
-            quiet,
-        } => run(&pipeline, out, threads, quiet),
+        Command::Run { pipeline, out, threads, shard, no_traces, quiet, verbose } => {
+            run(&pipeline, out, threads, shard, no_traces, quiet, verbose)
+        }
+        Command::Aggregate { dir, quiet } => match batch::aggregate_dir(&dir) {
+            Ok(table) => {
+                if !quiet {
+                    print!("{table}");
+                    println!("wrote {}", dir.display());
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("evtol aggregate: {e}");
+                ExitCode::from(1)
+            }
+        },
         Command::Check { paths } => check(&paths),
     }
 }
 
-fn run(path: &Path, out: Option<PathBuf>, threads: Option<usize>, quiet: bool) -> ExitCode {
+fn run(
+    path: &Path,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    shard: Option<(usize, usize)>,
+    no_traces: bool,
+    quiet: bool,
+    verbose: bool,
+) -> ExitCode {
     if let Some(n) = threads {
-        if let Err(e) = rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build_global()
-        {
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global() {
             eprintln!("evtol: cannot set {n} threads: {e}");
             return ExitCode::from(1);
         }
     }
-    let plan = match pipeline::Plan::load(path) {
+    let mut plan = match pipeline::Plan::load(path) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("{e}");
             return ExitCode::from(1);
         }
     };
-    let started = std::time::Instant::now();
-    let outcomes = plan.run();
-    let dir = out.unwrap_or_else(|| Path::new("outputs").join(&plan.name));
-    if let Err(e) = output::fleet::write(&dir, &plan, &outcomes) {
-        eprintln!("{}: cannot write outputs: {e}", dir.display());
-        return ExitCode::from(1);
+    if no_traces {
+        plan.outputs.traces = false;
+        plan.outputs.rotors = false;
+        plan.settings.keep_traces = false;
     }
-    let rows = output::fleet::summary_rows(&outcomes);
-    if !quiet {
-        print!("{}", output::fleet::table(&rows));
-        println!(
-            "wrote {} ({} rows) in {:.2} s",
-            dir.display(),
-            rows.len(),
-            started.elapsed().as_secs_f64()
-        );
-    }
-    for o in &outcomes {
-        if let pipeline::Outcome::Invalid { error, .. } = o {
-            eprintln!("{error}");
+    for a in &plan.aircraft {
+        if let Err(e) = &a.table {
+            eprintln!("{e}");
         }
     }
-    if rows.iter().any(|r| r.status == "failed") {
-        ExitCode::from(3)
-    } else {
-        ExitCode::SUCCESS
+    let out = out.unwrap_or_else(|| Path::new("outputs").join(&plan.name));
+    let opts = batch::Options { out: out.clone(), shard, quiet, verbose };
+    match batch::run(&plan, &opts) {
+        Ok(report) => {
+            if !quiet {
+                if let Some(t) = &report.table {
+                    print!("{t}");
+                }
+                let rate = report.cases as f64 / report.elapsed.as_secs_f64().max(1e-9);
+                let shard = shard.map_or(String::new(), |(k, n)| format!(" (shard {k}/{n})"));
+                println!(
+                    "wrote {}{shard}: {} cases, {} failed, {:.2} s, {rate:.0} cases/s",
+                    out.display(),
+                    report.cases,
+                    report.failed,
+                    report.elapsed.as_secs_f64()
+                );
+            }
+            if !quiet {
+                for f in &report.failures {
+                    eprintln!("evtol: failed {f}");
+                }
+                if report.failed > report.failures.len() {
+                    eprintln!(
+                        "evtol: ... and {} more failed cases (see status and reason in summary.parquet)",
+                        report.failed - report.failures.len()
+                    );
+                }
+            }
+            if report.failed > 0 {
+                ExitCode::from(3)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(e) => {
+            eprintln!("evtol: {e}");
+            ExitCode::from(1)
+        }
     }
 }
 

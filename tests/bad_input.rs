@@ -14,11 +14,7 @@ fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("airfoils")).unwrap();
     for f in ["du96_w180.csv", "naca64_618_360.csv"] {
-        std::fs::copy(
-            Path::new("catalog/airfoils").join(f),
-            dir.join("airfoils").join(f),
-        )
-        .unwrap();
+        std::fs::copy(Path::new("catalog/airfoils").join(f), dir.join("airfoils").join(f)).unwrap();
     }
     dir
 }
@@ -34,10 +30,7 @@ fn check_text(name: &str, text: &str) -> (i32, String) {
     std::fs::write(&file, text).unwrap();
     let out = evtol().arg("check").arg(&file).output().unwrap();
     let _ = std::fs::remove_dir_all(&dir);
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 
 /// Replaces the first line starting with `key =` (after `from`, if given) by `key = value`.
@@ -63,28 +56,15 @@ fn assert_one_line(name: &str, text: &str, field: &str, reason: &str) {
     assert_ne!(code, 101, "{name}: panicked: {err}");
     let lines: Vec<&str> = err.lines().collect();
     assert_eq!(lines.len(), 1, "{name}: one line expected, got {err:?}");
-    assert!(
-        lines[0].contains(&format!("{name}.toml")),
-        "{name}: file not named: {err}"
-    );
-    assert!(
-        lines[0].contains(field),
-        "{name}: field {field} not named: {err}"
-    );
-    assert!(
-        lines[0].contains(reason),
-        "{name}: reason {reason:?} missing: {err}"
-    );
+    assert!(lines[0].contains(&format!("{name}.toml")), "{name}: file not named: {err}");
+    assert!(lines[0].contains(field), "{name}: field {field} not named: {err}");
+    assert!(lines[0].contains(reason), "{name}: reason {reason:?} missing: {err}");
 }
 
 #[test]
 fn the_shipped_catalog_checks_clean() {
     let out = evtol().args(["check", "catalog"]).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 5);
 }
 
@@ -102,12 +82,7 @@ fn syntax_errors_unknown_keys_and_missing_fields() {
         "colour",
         "unknown key",
     );
-    assert_one_line(
-        "missing",
-        &shipped().replacen("mass_kg = 3175", "", 1),
-        "mass_kg",
-        "missing field",
-    );
+    assert_one_line("missing", &shipped().replacen("mass_kg = 3175", "", 1), "mass_kg", "missing field");
     assert_one_line(
         "missingrotor",
         &shipped().replacen("diameter_m = 3.1", "", 1),
@@ -133,41 +108,17 @@ fn non_physical_numbers_name_their_field() {
         ("tip_speed_mps", 0, "rotors[0].tip_speed_mps"),
     ] {
         for value in ["0", "-1.5", "nan", "inf"] {
-            let name = format!(
-                "bad{}{}",
-                key.replace('_', ""),
-                value.replace(['.', '-'], "m")
-            );
-            assert_one_line(
-                &name,
-                &set(&shipped(), key, value, nth),
-                field,
-                "must be a positive finite number",
-            );
+            let name = format!("bad{}{}", key.replace('_', ""), value.replace(['.', '-'], "m"));
+            assert_one_line(&name, &set(&shipped(), key, value, nth), field, "must be a positive finite number");
         }
     }
 }
 
 #[test]
 fn zero_counts_and_missing_airfoils() {
-    assert_one_line(
-        "zerocount",
-        &set(&shipped(), "count", "0", 0),
-        "rotors[0].count",
-        "at least 1",
-    );
-    assert_one_line(
-        "zeroblades",
-        &set(&shipped(), "blades", "0", 1),
-        "rotors[1].blades",
-        "at least 1",
-    );
-    assert_one_line(
-        "negcount",
-        &set(&shipped(), "count", "-2", 0),
-        "rotors[0].count",
-        "invalid value",
-    );
+    assert_one_line("zerocount", &set(&shipped(), "count", "0", 0), "rotors[0].count", "at least 1");
+    assert_one_line("zeroblades", &set(&shipped(), "blades", "0", 1), "rotors[1].blades", "at least 1");
+    assert_one_line("negcount", &set(&shipped(), "count", "-2", 0), "rotors[0].count", "invalid value");
     assert_one_line(
         "noairfoil",
         &set(&shipped(), "airfoil", "\"airfoils/nope.csv\"", 0),
@@ -193,10 +144,7 @@ fn a_folder_reports_every_bad_file_and_still_checks_the_rest() {
 fn garbage_never_panics() {
     // Arbitrary byte soup and truncations of a real file: an error line, never a panic.
     let text = shipped();
-    for cut in (0..text.len())
-        .step_by(97)
-        .filter(|&c| text.is_char_boundary(c))
-    {
+    for cut in (0..text.len()).step_by(97).filter(|&c| text.is_char_boundary(c)) {
         let (code, err) = check_text("cut", &text[..cut]);
         assert_ne!(code, 101, "panic at cut {cut}: {err}");
     }

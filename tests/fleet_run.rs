@@ -22,41 +22,27 @@ fn read(path: &Path) -> (RecordBatch, std::collections::HashMap<String, String>)
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
     let meta = builder.schema().metadata().clone();
     let batches: Vec<RecordBatch> = builder.build().unwrap().map(|b| b.unwrap()).collect();
-    (
-        arrow::compute::concat_batches(&batches[0].schema(), &batches).unwrap(),
-        meta,
-    )
+    (arrow::compute::concat_batches(&batches[0].schema(), &batches).unwrap(), meta)
 }
 
-fn text<'a>(b: &'a RecordBatch, name: &str) -> &'a StringArray {
-    b.column_by_name(name)
-        .unwrap_or_else(|| panic!("no column {name}"))
-        .as_any()
-        .downcast_ref()
-        .unwrap()
+/// A text column, whichever string layout the writer chose (polars writes string views).
+fn text(b: &RecordBatch, name: &str) -> StringArray {
+    let c = b.column_by_name(name).unwrap_or_else(|| panic!("no column {name}"));
+    let c = arrow::compute::cast(c, &arrow::datatypes::DataType::Utf8).unwrap();
+    c.as_any().downcast_ref::<StringArray>().unwrap().clone()
 }
 
 fn float<'a>(b: &'a RecordBatch, name: &str) -> &'a Float64Array {
-    b.column_by_name(name)
-        .unwrap_or_else(|| panic!("no column {name}"))
-        .as_any()
-        .downcast_ref()
-        .unwrap()
+    b.column_by_name(name).unwrap_or_else(|| panic!("no column {name}")).as_any().downcast_ref().unwrap()
 }
 
 #[test]
 fn fleet_run_writes_the_contract() {
-    let out = tmp("contract");
-    let run = evtol()
-        .args(["run", "pipelines/fleet.toml", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let root = tmp("contract");
+    std::fs::create_dir_all(&root).unwrap();
+    let out = root.join("fleet");
+    let run = evtol().args(["run", "pipelines/fleet.toml", "--out"]).arg(&out).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let printed = String::from_utf8_lossy(&run.stdout).into_owned();
 
     let (summary, meta) = read(&out.join("summary.parquet"));
@@ -77,38 +63,20 @@ fn fleet_run_writes_the_contract() {
     ] {
         assert!(summary.column_by_name(col).is_some(), "summary lacks {col}");
     }
-    assert_eq!(
-        meta.get("evtol.version").map(String::as_str),
-        Some(env!("CARGO_PKG_VERSION"))
-    );
+    assert_eq!(meta.get("evtol.version").map(String::as_str), Some(env!("CARGO_PKG_VERSION")));
     assert!(meta["evtol.units"].contains("range_km=km"));
-    let field = summary
-        .schema()
-        .field_with_name("cruise_power_kw")
-        .unwrap()
-        .clone();
-    assert_eq!(field.metadata().get("unit").map(String::as_str), Some("kW"));
+    assert!(meta["evtol.units"].contains("cruise_power_kw=kW"));
+    assert_eq!(meta["evtol.pipeline_sha256"].len(), 64);
+    assert!(meta["evtol.catalog_sha256"].contains("s4-like="));
 
     // The printed table shows what the file holds.
-    let (ids, missions, ranges) = (
-        text(&summary, "aircraft"),
-        text(&summary, "mission"),
-        float(&summary, "range_km"),
-    );
+    let (ids, missions, ranges) = (text(&summary, "aircraft"), text(&summary, "mission"), float(&summary, "range_km"));
     for i in 0..summary.num_rows() {
         let line = printed
             .lines()
-            .filter(|l| {
-                l.starts_with(ids.value(i))
-                    && l.split_whitespace().nth(1) == Some(missions.value(i))
-            })
+            .filter(|l| l.starts_with(ids.value(i)) && l.split_whitespace().nth(2) == Some(missions.value(i)))
             .find(|l| l.contains(&format!("{:.1}", ranges.value(i))));
-        assert!(
-            line.is_some(),
-            "row {i} ({} {}) not in the table",
-            ids.value(i),
-            missions.value(i)
-        );
+        assert!(line.is_some(), "row {i} ({} {}) not in the table", ids.value(i), missions.value(i));
     }
     // Shares are fractions; main missions spend all of the available energy.
     let share = float(&summary, "cruise_energy_share");
@@ -116,40 +84,35 @@ fn fleet_run_writes_the_contract() {
 
     let (segments, _) = read(&out.join("segments.parquet"));
     assert_eq!(segments.num_rows(), 50, "five segments per summary row");
-    for col in [
-        "segment",
-        "duration_s",
-        "energy_kwh",
-        "peak_power_kw",
-        "mean_power_kw",
-        "distance_m",
-    ] {
-        assert!(
-            segments.column_by_name(col).is_some(),
-            "segments lacks {col}"
-        );
+    for col in ["segment", "duration_s", "energy_kwh", "peak_power_kw", "mean_power_kw", "distance_m"] {
+        assert!(segments.column_by_name(col).is_some(), "segments lacks {col}");
     }
     // Segment energies add up to the summary's total, per row (same order of keys).
-    let (e, t) = (
-        float(&segments, "energy_kwh"),
-        float(&summary, "total_energy_kwh"),
-    );
+    let (e, t) = (float(&segments, "energy_kwh"), float(&summary, "total_energy_kwh"));
     for row in 0..10 {
         let sum: f64 = (0..5).map(|k| e.value(5 * row + k)).sum();
-        assert!(
-            (sum - t.value(row)).abs() < 1e-9 * t.value(row),
-            "row {row}: {sum} vs {}",
-            t.value(row)
-        );
+        assert!((sum - t.value(row)).abs() < 1e-9 * t.value(row), "row {row}: {sum} vs {}", t.value(row));
     }
-    // No temporary file is left beside the outputs.
-    let leftovers: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
-        .collect();
-    assert!(leftovers.is_empty(), "{leftovers:?}");
-    let _ = std::fs::remove_dir_all(&out);
+    // Per-step outputs are hive folders by aircraft; fleet.parquet joins shares per segment.
+    assert!(out.join("traces/aircraft=s4-like").is_dir() && out.join("rotors/aircraft=vx4-like").is_dir());
+    let (fleet, _) = read(&out.join("fleet.parquet"));
+    assert_eq!(fleet.num_rows(), 10);
+    let shares: f64 = ["hover_climb", "transition_climb", "cruise", "transition_descent", "hover_descent"]
+        .iter()
+        .map(|s| float(&fleet, &format!("{s}_energy_share")).value(0))
+        .sum();
+    assert!((shares - 1.0).abs() < 1e-12, "segment shares add to one: {shares}");
+    // No temporary file or staging folder is left beside or inside the outputs.
+    let hidden = |d: &Path| {
+        std::fs::read_dir(d)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+            .count()
+    };
+    assert_eq!(hidden(&out), 0);
+    assert_eq!(hidden(&root), 0, "no staging folder left behind");
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 /// A pipeline over a scratch catalog: the shipped aircraft plus the given extra files.
@@ -165,65 +128,27 @@ fn scratch_pipeline(name: &str, extra: &[(&str, String)], ids: &[&str]) -> (Path
     for (file, text) in extra {
         std::fs::write(cat.join(file), text).unwrap();
     }
-    let list = ids
-        .iter()
-        .map(|i| format!("\"{i}\""))
-        .collect::<Vec<_>>()
-        .join(", ");
+    let list = ids.iter().map(|i| format!("\"{i}\"")).collect::<Vec<_>>().join(", ");
     let pipeline = dir.join(format!("{name}.toml"));
-    std::fs::write(
-        &pipeline,
-        format!("catalog = \"catalog\"\naircraft = [{list}]\n"),
-    )
-    .unwrap();
+    std::fs::write(&pipeline, format!("catalog = \"catalog\"\naircraft = [{list}]\n")).unwrap();
     (dir, pipeline)
 }
 
 #[test]
 fn a_bad_aircraft_fails_alone() {
-    let broken = std::fs::read_to_string("catalog/s4-like.toml")
-        .unwrap()
-        .replacen("mass_kg = 2177", "mass_kg = -1", 1);
-    let (dir, pipeline) = scratch_pipeline(
-        "badone",
-        &[("broken.toml", broken)],
-        &["s4-like", "broken", "missing"],
-    );
+    let broken = std::fs::read_to_string("catalog/s4-like.toml").unwrap().replacen("mass_kg = 2177", "mass_kg = -1", 1);
+    let (dir, pipeline) = scratch_pipeline("badone", &[("broken.toml", broken)], &["s4-like", "broken", "missing"]);
     let out = dir.join("out");
-    let run = evtol()
-        .arg("run")
-        .arg(&pipeline)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(
-        run.status.code(),
-        Some(3),
-        "some cases failed: distinct exit code"
-    );
+    let run = evtol().arg("run").arg(&pipeline).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(run.status.code(), Some(3), "some cases failed: distinct exit code");
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        stderr.contains("broken.toml: mass_kg: must be a positive finite number"),
-        "{stderr}"
-    );
+    assert!(stderr.contains("broken.toml: mass_kg: must be a positive finite number"), "{stderr}");
     assert!(stderr.contains("missing.toml"), "{stderr}");
     let (summary, _) = read(&out.join("summary.parquet"));
     let (ids, status) = (text(&summary, "aircraft"), text(&summary, "status"));
-    let rows: Vec<(&str, &str)> = (0..summary.num_rows())
-        .map(|i| (ids.value(i), status.value(i)))
-        .collect();
-    assert_eq!(
-        rows.iter()
-            .filter(|r| r.0 == "s4-like" && r.1 != "failed")
-            .count(),
-        2,
-        "{rows:?}"
-    );
-    assert!(
-        rows.contains(&("broken", "failed")) && rows.contains(&("missing", "failed")),
-        "{rows:?}"
-    );
+    let rows: Vec<(&str, &str)> = (0..summary.num_rows()).map(|i| (ids.value(i), status.value(i))).collect();
+    assert_eq!(rows.iter().filter(|r| r.0 == "s4-like" && r.1 != "failed").count(), 2, "{rows:?}");
+    assert!(rows.contains(&("broken", "failed")) && rows.contains(&("missing", "failed")), "{rows:?}");
     // The failed rows carry the reason and null numbers.
     let range = float(&summary, "range_km");
     let i = rows.iter().position(|r| r.0 == "broken").unwrap();
@@ -235,28 +160,17 @@ fn a_bad_aircraft_fails_alone() {
 #[test]
 fn thrust_over_the_limit_fails_the_mission_with_its_reason() {
     // S4-like hovers at 2177 kg x 9.807 / 6 = 3558 N per rotor; a 3000 N limit cannot hold it.
-    let weak = std::fs::read_to_string("catalog/s4-like.toml")
-        .unwrap()
-        .replace("max_thrust_n = 20000", "max_thrust_n = 3000");
+    let weak =
+        std::fs::read_to_string("catalog/s4-like.toml").unwrap().replace("max_thrust_n = 20000", "max_thrust_n = 3000");
     let (dir, pipeline) = scratch_pipeline("weak", &[("weak.toml", weak)], &["weak"]);
     let out = dir.join("out");
-    let run = evtol()
-        .arg("run")
-        .arg(&pipeline)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let run = evtol().arg("run").arg(&pipeline).arg("--out").arg(&out).output().unwrap();
     assert_eq!(run.status.code(), Some(3));
     let (summary, _) = read(&out.join("summary.parquet"));
     let (status, reason) = (text(&summary, "status"), text(&summary, "reason"));
     for i in 0..summary.num_rows() {
         assert_eq!(status.value(i), "failed");
-        assert!(
-            reason.value(i).contains("thrust_limit in hover_climb"),
-            "{}",
-            reason.value(i)
-        );
+        assert!(reason.value(i).contains("thrust_limit in hover_climb"), "{}", reason.value(i));
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -270,13 +184,9 @@ fn a_bad_pipeline_file_is_one_clear_error() {
     let run = evtol().arg("run").arg(&p).output().unwrap();
     assert_eq!(run.status.code(), Some(1));
     let err = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        err.contains("p.toml: mission.dt_s: must be a positive finite number"),
-        "{err}"
-    );
+    assert!(err.contains("p.toml: mission.dt_s: must be a positive finite number"), "{err}");
     std::fs::write(&p, "aircraft = [\"s4-like\"]\nspeed = 3\n").unwrap();
-    let err =
-        String::from_utf8_lossy(&evtol().arg("run").arg(&p).output().unwrap().stderr).into_owned();
+    let err = String::from_utf8_lossy(&evtol().arg("run").arg(&p).output().unwrap().stderr).into_owned();
     assert!(err.contains("speed: unknown key"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -8,35 +8,71 @@
 //!   gives Table 11's ranges, so Table 10's cruise column is on the energy basis;
 //! - Alia-250-like with Table 9's two rotor diameters swapped (4 x 3.9 m lift, 2.15 m pusher).
 
-use evtol_mission::output::fleet::{summary_rows, SummaryRow};
-use evtol_mission::pipeline::Plan;
+use evtol_mission::pipeline::{Outcome, Plan};
 use std::path::Path;
 use std::sync::OnceLock;
+
+/// A summary row in display units, as the outputs hold it.
+struct SummaryRow {
+    aircraft: String,
+    mission: Option<&'static str>,
+    landing: Option<&'static str>,
+    hover_power_kw: Option<f64>,
+    hover_rotor_power_kw: Option<f64>,
+    cruise_power_kw: Option<f64>,
+    total_energy_kwh: Option<f64>,
+    noncruise_energy_kwh: Option<f64>,
+    cruise_energy_share: Option<f64>,
+    range_km: Option<f64>,
+    range_with_reserve_km: Option<f64>,
+    status: &'static str,
+    reason: String,
+}
 
 fn fleet() -> &'static [SummaryRow] {
     static ROWS: OnceLock<Vec<SummaryRow>> = OnceLock::new();
     ROWS.get_or_init(|| {
         let plan = Plan::load(Path::new("pipelines/fleet.toml")).expect("fleet pipeline loads");
-        summary_rows(&plan.run())
+        let cases: Vec<_> = plan.cases.iter().collect();
+        let mut rows = Vec::new();
+        plan.run(&cases, |chunk| {
+            for r in chunk {
+                let Outcome::Flown { results, .. } = r.outcome else { panic!("{} did not load", r.aircraft_id) };
+                for m in results {
+                    rows.push(SummaryRow {
+                        aircraft: r.aircraft_id.clone(),
+                        mission: Some(m.mission.name()),
+                        landing: Some(m.landing.name()),
+                        hover_power_kw: Some(m.drawn(m.hover_rotor_power) / 1e3),
+                        hover_rotor_power_kw: Some(m.hover_rotor_power / 1e3),
+                        cruise_power_kw: Some(m.drawn(m.cruise_rotor_power) / 1e3),
+                        total_energy_kwh: Some(m.total_energy / 3.6e6),
+                        noncruise_energy_kwh: Some(m.noncruise_energy / 3.6e6),
+                        cruise_energy_share: Some(m.cruise_energy() / m.total_energy),
+                        range_km: Some(m.range / 1e3),
+                        range_with_reserve_km: m.range_with_reserve.map(|v| v / 1e3),
+                        status: m.status.name(),
+                        reason: m.reason.clone(),
+                    });
+                }
+            }
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        rows
     })
 }
 
 fn row(aircraft: &str, mission: &str, landing: &str) -> &'static SummaryRow {
     fleet()
         .iter()
-        .find(|r| {
-            r.aircraft == aircraft && r.mission == Some(mission) && r.landing == Some(landing)
-        })
+        .find(|r| r.aircraft == aircraft && r.mission == Some(mission) && r.landing == Some(landing))
         .unwrap_or_else(|| panic!("no row {aircraft} {mission} {landing}"))
 }
 
 fn within(got: f64, paper: f64, tol: f64, what: &str) {
     let err = got / paper - 1.0;
-    assert!(
-        err.abs() <= tol,
-        "{what}: {got:.1} vs paper {paper:.1} ({:+.1} %)",
-        100.0 * err
-    );
+    assert!(err.abs() <= tol, "{what}: {got:.1} vs paper {paper:.1} ({:+.1} %)", 100.0 * err);
 }
 
 const A: (&str, &str) = ("alia-250-like", "non_vertical");
@@ -48,12 +84,7 @@ fn table_10_hover_power_within_3_percent() {
     // Paper Table 10: 644.7, 409.7, 576.1 kW.
     for ((id, landing), paper) in [(A, 644.7), (B, 409.7), (C, 576.1)] {
         let r = row(id, "main", landing);
-        within(
-            r.hover_rotor_power_kw.unwrap(),
-            paper,
-            0.03,
-            &format!("{id} hover"),
-        );
+        within(r.hover_rotor_power_kw.unwrap(), paper, 0.03, &format!("{id} hover"));
     }
 }
 
@@ -62,12 +93,7 @@ fn table_10_cruise_power_within_10_percent() {
     // Paper Table 10: 239.8, 196.1, 284.2 kW; drawn power (rotor power / 0.85).
     for ((id, landing), paper) in [(A, 239.8), (B, 196.1), (C, 284.2)] {
         let r = row(id, "main", landing);
-        within(
-            r.cruise_power_kw.unwrap(),
-            paper,
-            0.10,
-            &format!("{id} cruise"),
-        );
+        within(r.cruise_power_kw.unwrap(), paper, 0.10, &format!("{id} cruise"));
     }
 }
 
@@ -75,13 +101,7 @@ fn table_10_cruise_power_within_10_percent() {
 fn table_10_cruise_ordering_c_over_a_over_b() {
     // Paper Sec. 3.3: "eVTOL (C) requires the most power, followed by eVTOL (A) and eVTOL (B)".
     let p = |(id, l): (&str, &str)| row(id, "main", l).cruise_power_kw.unwrap();
-    assert!(
-        p(C) > p(A) && p(A) > p(B),
-        "C {} A {} B {}",
-        p(C),
-        p(A),
-        p(B)
-    );
+    assert!(p(C) > p(A) && p(A) > p(B), "C {} A {} B {}", p(C), p(A), p(B));
 }
 
 #[test]
@@ -89,13 +109,7 @@ fn table_11_range_of_a_within_10_percent_and_order_a_c_b() {
     // Paper Table 11: A 184.3 km > C 139.9 km > B 124.2 km.
     let range = |(id, l): (&str, &str)| row(id, "main", l).range_km.unwrap();
     within(range(A), 184.3, 0.10, "A range");
-    assert!(
-        range(A) > range(C) && range(C) > range(B),
-        "A {} C {} B {}",
-        range(A),
-        range(C),
-        range(B)
-    );
+    assert!(range(A) > range(C) && range(C) > range(B), "A {} C {} B {}", range(A), range(C), range(B));
 }
 
 #[test]
@@ -111,23 +125,14 @@ fn table_11_ranges_of_b_and_c_follow_their_own_non_cruise_energy() {
         r.noncruise_energy_kwh.unwrap() / r.hover_power_kw.unwrap()
     };
     let h = [hours(A), hours(B), hours(C)];
-    let (lo, hi) = (
-        h.iter().cloned().fold(f64::MAX, f64::min),
-        h.iter().cloned().fold(0.0, f64::max),
-    );
+    let (lo, hi) = (h.iter().cloned().fold(f64::MAX, f64::min), h.iter().cloned().fold(0.0, f64::max));
     assert!(hi / lo < 1.25, "hover-equivalent hours {h:?}");
     // And each range is Eq. 36 on its own energies: (E - E_nc) / P_cruise x 70 m/s.
     for (id, l) in [A, B, C] {
         let r = row(id, "main", l);
-        let eq36 = (r.total_energy_kwh.unwrap() - r.noncruise_energy_kwh.unwrap())
-            / r.cruise_power_kw.unwrap()
-            * 70.0
-            * 3.6;
-        assert!(
-            (r.range_km.unwrap() - eq36).abs() < 1e-9 * eq36,
-            "{id}: {} vs {eq36}",
-            r.range_km.unwrap()
-        );
+        let eq36 =
+            (r.total_energy_kwh.unwrap() - r.noncruise_energy_kwh.unwrap()) / r.cruise_power_kw.unwrap() * 70.0 * 3.6;
+        assert!((r.range_km.unwrap() - eq36).abs() < 1e-9 * eq36, "{id}: {} vs {eq36}", r.range_km.unwrap());
     }
 }
 
@@ -137,12 +142,7 @@ fn table_6_vertical_landing_goes_further_both_within_10_percent() {
     let v = row("generic-tilt", "main", "vertical");
     let nv = row("generic-tilt", "main", "non_vertical");
     within(v.range_km.unwrap(), 150.4, 0.10, "vertical landing range");
-    within(
-        nv.range_km.unwrap(),
-        143.2,
-        0.10,
-        "non-vertical landing range",
-    );
+    within(nv.range_km.unwrap(), 143.2, 0.10, "non-vertical landing range");
     assert!(v.range_km > nv.range_km);
     // Table 6's shares: cruise 68.7 % (vertical) vs 65.4 %: the vertical landing keeps more.
     assert!(v.cruise_energy_share > nv.cruise_energy_share);
@@ -157,10 +157,7 @@ fn reserve_is_ten_percent_of_the_main_range_kept() {
         let reserve = row(&r.aircraft, "reserve", r.landing.unwrap());
         let kept = r.range_with_reserve_km.unwrap();
         assert!((reserve.range_km.unwrap() - 0.1 * kept).abs() < 1e-9 * kept);
-        assert!(
-            kept < r.range_km.unwrap(),
-            "keeping a reserve shortens the range"
-        );
+        assert!(kept < r.range_km.unwrap(), "keeping a reserve shortens the range");
     }
 }
 
@@ -168,10 +165,6 @@ fn reserve_is_ten_percent_of_the_main_range_kept() {
 fn every_paper_case_trims() {
     // No step of the shipped fleet is left unbalanced or over a rotor's limit.
     for r in fleet() {
-        assert_ne!(
-            r.status, "failed",
-            "{} {:?} {:?}: {}",
-            r.aircraft, r.mission, r.landing, r.reason
-        );
+        assert_ne!(r.status, "failed", "{} {:?} {:?}: {}", r.aircraft, r.mission, r.landing, r.reason);
     }
 }

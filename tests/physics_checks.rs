@@ -18,19 +18,12 @@ fn du96(aspect_ratio: f64) -> Polar {
 fn du96_extension_lands_near_the_naca_64_618_table_at_90_deg() {
     // The NACA 64-618 table (AirfoilPrep-extrapolated) has Cd 1.3587 at -90 and 1.4565 at +90 deg;
     // a flat-plate extension of the DU 96-W-180 for the generic wing (AR 8.41) should be within 20 %.
-    let naca = Polar::new(
-        read_airfoil(Path::new("catalog/airfoils/naca64_618_360.csv")).unwrap(),
-        0.0,
-    )
-    .unwrap();
+    let naca = Polar::new(read_airfoil(Path::new("catalog/airfoils/naca64_618_360.csv")).unwrap(), 0.0).unwrap();
     let du = du96(8.41);
     for deg in [-90.0f64, 90.0] {
         let (_, cd_naca) = naca.coefficients(deg.to_radians());
         let (_, cd_du) = du.coefficients(deg.to_radians());
-        assert!(
-            (cd_du / cd_naca - 1.0).abs() < 0.20,
-            "{deg}: {cd_du} vs {cd_naca}"
-        );
+        assert!((cd_du / cd_naca - 1.0).abs() < 0.20, "{deg}: {cd_du} vs {cd_naca}");
     }
 }
 
@@ -56,11 +49,7 @@ fn polar_extension_is_continuous_over_the_whole_circle() {
     for i in 1..=36_000 {
         let a = (-180.0 + 0.01 * i as f64).to_radians();
         let c = du.coefficients(a);
-        assert!(
-            (c.0 - prev.0).abs() < 0.02 && (c.1 - prev.1).abs() < 0.02,
-            "jump at {} deg",
-            a.to_degrees()
-        );
+        assert!((c.0 - prev.0).abs() < 0.02 && (c.1 - prev.1).abs() < 0.02, "jump at {} deg", a.to_degrees());
         prev = c;
     }
 }
@@ -73,19 +62,13 @@ fn cruise_is_wing_borne_and_balanced() {
         let a = catalog::load(Path::new(&format!("catalog/{id}.toml"))).unwrap();
         let plan = params.plan(Mission::Main, Landing::Vertical);
         let cruise = plan.iter().find(|s| s.kind == SegmentKind::Cruise).unwrap();
-        let r = fly_segment(&a, cruise, Atmosphere::PaperConstant, params.dt_s);
+        let r = fly_segment(&a, cruise, Atmosphere::PaperConstant, params.dt_s, true);
         let t = &r.trace;
         let weight = a.mass * G;
         let thrust_x: f64 = t.groups.iter().map(|g| g.thrust_x[0]).sum();
         let thrust_z: f64 = t.groups.iter().map(|g| g.thrust_z[0]).sum();
-        assert!(
-            (t.lift[0] + thrust_z - weight).abs() < 1e-6 * weight,
-            "{id}: vertical balance"
-        );
-        assert!(
-            (thrust_x - t.drag[0]).abs() < 1e-6 * weight,
-            "{id}: thrust = drag"
-        );
+        assert!((t.lift[0] + thrust_z - weight).abs() < 1e-6 * weight, "{id}: vertical balance");
+        assert!((thrust_x - t.drag[0]).abs() < 1e-6 * weight, "{id}: thrust = drag");
         for (g, gt) in a.groups.iter().zip(&t.groups) {
             if g.role == evtol_mission::physics::trim::Role::Lift {
                 assert_eq!(gt.total[0], 0.0, "{id}: lift rotors stop in cruise");
@@ -95,9 +78,8 @@ fn cruise_is_wing_borne_and_balanced() {
         let q = 0.5 * 1.225 * 70.0 * 70.0;
         let cl = t.lift[0] / (q * a.wing.area);
         let (_, cd_section) = a.wing.polar.coefficients(t.alpha[0]);
-        let cd = cd_section
-            + a.wing.cd_fuselage
-            + cl * cl / (std::f64::consts::PI * a.wing.oswald * a.wing.aspect_ratio);
+        let cd =
+            cd_section + a.wing.cd_fuselage + cl * cl / (std::f64::consts::PI * a.wing.oswald * a.wing.aspect_ratio);
         assert!((t.drag[0] - q * a.wing.area * cd).abs() < 1e-6 * t.drag[0]);
     }
 }
@@ -108,18 +90,10 @@ fn energy_converges_with_the_time_step() {
     let a = catalog::load(Path::new("catalog/generic-tilt.toml")).unwrap();
     let params = MissionParams::default();
     for landing in [Landing::Vertical, Landing::NonVertical] {
-        for seg in params
-            .plan(Mission::Main, landing)
-            .iter()
-            .filter(|s| s.kind != SegmentKind::Cruise)
-        {
-            let coarse = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.1).energy;
-            let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.05).energy;
-            assert!(
-                (coarse / fine - 1.0).abs() < 1e-3,
-                "{:?}: {coarse} vs {fine}",
-                seg.kind
-            );
+        for seg in params.plan(Mission::Main, landing).iter().filter(|s| s.kind != SegmentKind::Cruise) {
+            let coarse = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.1, false).energy;
+            let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.05, false).energy;
+            assert!((coarse / fine - 1.0).abs() < 1e-3, "{:?}: {coarse} vs {fine}", seg.kind);
         }
     }
 }
@@ -133,8 +107,8 @@ fn isa_thins_the_air_at_cruise_altitude() {
     let params = MissionParams::default();
     let plan = params.plan(Mission::Main, Landing::Vertical);
     let cruise = plan.iter().find(|s| s.kind == SegmentKind::Cruise).unwrap();
-    let paper = fly_segment(&a, cruise, Atmosphere::PaperConstant, 0.1);
-    let isa = fly_segment(&a, cruise, Atmosphere::Isa, 0.1);
+    let paper = fly_segment(&a, cruise, Atmosphere::PaperConstant, 0.1, true);
+    let isa = fly_segment(&a, cruise, Atmosphere::Isa, 0.1, true);
     assert!((Atmosphere::Isa.density(457.2) - 1.1722).abs() < 2e-4);
     assert!(isa.trace.pitch[0] > paper.trace.pitch[0]);
 }

@@ -8,6 +8,7 @@ use crate::physics::atmosphere::Atmosphere;
 use crate::physics::rotor::OperatingPoint;
 use crate::physics::trim::Mode;
 use crate::physics::G;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Which of Table 2's efficiencies stand between rotor power and the energy drawn.
@@ -42,6 +43,8 @@ impl PowerBasis {
 pub struct Settings {
     pub atmosphere: Atmosphere,
     pub basis: PowerBasis,
+    /// Keep every step's values (for traces); without, only totals (cruise keeps its one step).
+    pub keep_traces: bool,
 }
 
 /// How a mission ended.
@@ -97,11 +100,7 @@ impl MissionResult {
 
     /// Peak drawn power over the mission, W.
     pub fn peak_power(&self) -> f64 {
-        self.segments
-            .iter()
-            .map(|s| s.peak_power)
-            .fold(0.0, f64::max)
-            / self.efficiency
+        self.segments.iter().map(|s| s.peak_power).fold(0.0, f64::max) / self.efficiency
     }
 
     pub fn segment(&self, kind: SegmentKind) -> Option<&SegmentResult> {
@@ -117,9 +116,7 @@ impl MissionResult {
 /// Static hover (no speed, no acceleration) at altitude `h`: rotor power, W.
 pub fn hover_power(aircraft: &Aircraft, atmosphere: Atmosphere, h: f64) -> f64 {
     let modes = vec![Mode::Free; aircraft.groups.len()];
-    let trim = aircraft
-        .layout
-        .trim(&modes, 0.0, [0.0, aircraft.mass * G, 0.0]);
+    let trim = aircraft.layout.trim(&modes, 0.0, [0.0, aircraft.mass * G, 0.0]);
     let rho = atmosphere.density(h);
     aircraft
         .groups
@@ -146,21 +143,15 @@ pub fn evaluate(
 ) -> (MissionResult, MissionResult) {
     let eta = settings.basis.efficiency(aircraft);
     let fly = |mission| {
+        // Segments are independent given their plans: flown in parallel, collected in order.
         let segments: Vec<SegmentResult> = params
             .plan(mission, landing)
-            .iter()
-            .map(|plan| fly_segment(aircraft, plan, settings.atmosphere, params.dt_s))
+            .par_iter()
+            .map(|plan| fly_segment(aircraft, plan, settings.atmosphere, params.dt_s, settings.keep_traces))
             .collect();
-        let noncruise: f64 = segments
-            .iter()
-            .filter(|s| s.kind != SegmentKind::Cruise)
-            .map(|s| s.energy)
-            .sum::<f64>()
-            / eta;
-        let cruise_power = segments
-            .iter()
-            .find(|s| s.kind == SegmentKind::Cruise)
-            .map_or(0.0, |s| s.trace.power[0]);
+        let noncruise: f64 =
+            segments.iter().filter(|s| s.kind != SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;
+        let cruise_power = segments.iter().find(|s| s.kind == SegmentKind::Cruise).map_or(0.0, |s| s.trace.power[0]);
         (segments, noncruise, cruise_power)
     };
     let (mut main_segments, main_nc, main_pc) = fly(Mission::Main);
@@ -180,27 +171,13 @@ pub fn evaluate(
 
     let hover = hover_power(aircraft, settings.atmosphere, params.hover_altitude_m);
     let finish = |mission, segments: Vec<SegmentResult>, nc: f64, pc: f64, range: f64, kept| {
-        let total = nc
-            + segments
-                .iter()
-                .filter(|s| s.kind == SegmentKind::Cruise)
-                .map(|s| s.energy)
-                .sum::<f64>()
-                / eta;
+        let total = nc + segments.iter().filter(|s| s.kind == SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;
         let (status, mut reason) = judge(&segments);
         let mut status = status;
         if mission == Mission::Main && main_cruise_energy <= 0.0 {
             status = Status::Failed;
-            let msg = format!(
-                "non-cruise segments draw {:.1} kWh of {:.1} kWh available",
-                nc / 3.6e6,
-                energy / 3.6e6
-            );
-            reason = if reason.is_empty() {
-                msg
-            } else {
-                format!("{msg}; {reason}")
-            };
+            let msg = format!("non-cruise segments draw {:.1} kWh of {:.1} kWh available", nc / 3.6e6, energy / 3.6e6);
+            reason = if reason.is_empty() { msg } else { format!("{msg}; {reason}") };
         }
         MissionResult {
             mission,
@@ -217,30 +194,13 @@ pub fn evaluate(
             reason,
         }
     };
-    let main = finish(
-        Mission::Main,
-        main_segments,
-        main_nc,
-        main_pc,
-        range,
-        Some(range_kept),
-    );
-    let reserve = finish(
-        Mission::Reserve,
-        res_segments,
-        res_nc,
-        res_pc,
-        f * range_kept,
-        None,
-    );
+    let main = finish(Mission::Main, main_segments, main_nc, main_pc, range, Some(range_kept));
+    let reserve = finish(Mission::Reserve, res_segments, res_nc, res_pc, f * range_kept, None);
     (main, reserve)
 }
 
 fn set_cruise(segments: &mut [SegmentResult], duration: f64) {
-    for s in segments
-        .iter_mut()
-        .filter(|s| s.kind == SegmentKind::Cruise)
-    {
+    for s in segments.iter_mut().filter(|s| s.kind == SegmentKind::Cruise) {
         s.set_steady_duration(duration);
     }
 }
@@ -265,10 +225,7 @@ fn judge(segments: &[SegmentResult]) -> (Status, String) {
             if status == Status::Ok {
                 status = Status::Warning;
             }
-            reasons.push(format!(
-                "vortex_ring in {} (momentum theory unreliable)",
-                s.kind.name()
-            ));
+            reasons.push(format!("vortex_ring in {} (momentum theory unreliable)", s.kind.name()));
         }
     }
     (status, reasons.join("; "))

@@ -6,7 +6,7 @@ use super::plan::{Attitude, SegmentKind, SegmentPlan};
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
 use crate::physics::rotor::OperatingPoint;
-use crate::physics::trim::{Mode, Role, Trim};
+use crate::physics::trim::{Allocator, Mode, Role, Trim};
 use crate::physics::G;
 
 /// Step flags (a bit set).
@@ -158,6 +158,7 @@ fn step(
     aircraft: &Aircraft,
     plan: &SegmentPlan,
     modes: &[Mode],
+    allocator: Option<&Allocator>,
     atmosphere: Atmosphere,
     t: f64,
     guess: f64,
@@ -174,7 +175,10 @@ fn step(
         [m * ax - w.force_x, m * az + weight - w.force_z, 0.0]
     };
     let trim = match plan.attitude {
-        Attitude::Fixed(p) => aircraft.layout.trim(modes, p, required(p)),
+        Attitude::Fixed(p) => match allocator {
+            Some(a) => a.trim(required(p)),
+            None => aircraft.layout.trim(modes, p, required(p)),
+        },
         Attitude::WingBorne => aircraft
             .layout
             .trim_pitch_free(modes, guess, 30f64.to_radians(), required)
@@ -182,39 +186,24 @@ fn step(
     };
     let wing = aircraft.wing.state(vx, vz, trim.pitch, rho);
     let imbalance = trim.imbalance(&aircraft.layout);
-    let mut flags = if imbalance > TRIM_TOLERANCE * weight {
-        flag::NO_TRIM
-    } else {
-        0
-    };
+    let mut flags = if imbalance > TRIM_TOLERANCE * weight { flag::NO_TRIM } else { 0 };
     for (g, th) in aircraft.groups.iter().zip(&trim.thrust) {
         if th.magnitude() / g.count as f64 > g.max_thrust * (1.0 + 1e-12) {
             flags |= flag::THRUST_LIMIT;
         }
     }
-    Step {
-        t,
-        h: alt.value,
-        vx,
-        vz,
-        ax,
-        az,
-        wing,
-        trim,
-        imbalance,
-        flags,
-    }
+    Step { t, h: alt.value, vx, vz, ax, az, wing, trim, imbalance, flags }
 }
 
-/// Adds a step's values to the trace, with the rotor powers it implies.
+/// Rotor powers of a step, added to `trace` when there is one: (total power W, flags).
 fn record(
     aircraft: &Aircraft,
     modes: &[Mode],
     atmosphere: Atmosphere,
     s: &Step,
     x: f64,
-    trace: &mut Trace,
-) -> u32 {
+    mut trace: Option<&mut Trace>,
+) -> (f64, u32) {
     let rho = atmosphere.density(s.h);
     let mut power = 0.0;
     let mut flags = s.flags;
@@ -242,17 +231,20 @@ fn record(
             flags |= flag::VORTEX_RING;
         }
         let n = g.count as f64;
-        let gt = &mut trace.groups[i];
-        gt.thrust_x.push(th.x);
-        gt.thrust_z.push(th.z);
-        gt.thrust.push(magnitude);
-        gt.shaft.push(shaft);
-        gt.induced.push(p.induced * n);
-        gt.profile.push(p.profile * n);
-        gt.motion.push(p.motion * n);
-        gt.total.push(p.total * n);
+        if let Some(trace) = trace.as_deref_mut() {
+            let gt = &mut trace.groups[i];
+            gt.thrust_x.push(th.x);
+            gt.thrust_z.push(th.z);
+            gt.thrust.push(magnitude);
+            gt.shaft.push(shaft);
+            gt.induced.push(p.induced * n);
+            gt.profile.push(p.profile * n);
+            gt.motion.push(p.motion * n);
+            gt.total.push(p.total * n);
+        }
         power += p.total * n;
     }
+    let Some(trace) = trace else { return (power, flags) };
     trace.t.push(s.t);
     trace.x.push(x);
     trace.h.push(s.h);
@@ -270,7 +262,7 @@ fn record(
     trace.power.push(power);
     trace.imbalance.push(s.imbalance);
     trace.flags.push(flags);
-    flags
+    (power, flags)
 }
 
 fn empty_trace(aircraft: &Aircraft, capacity: usize) -> Trace {
@@ -284,40 +276,42 @@ fn empty_trace(aircraft: &Aircraft, capacity: usize) -> Trace {
         motion: Vec::with_capacity(capacity),
         total: Vec::with_capacity(capacity),
     };
-    Trace {
-        groups: aircraft.groups.iter().map(|_| group()).collect(),
-        ..Trace::default()
-    }
+    Trace { groups: aircraft.groups.iter().map(|_| group()).collect(), ..Trace::default() }
 }
 
 const FAILING: u32 = flag::NO_TRIM | flag::THRUST_LIMIT;
 
 /// Flies a segment with time step `dt` (the last step shortened to end exactly at the duration).
+/// With `keep_trace` every step is kept in the result's trace; without, only the totals.
 pub fn fly_segment(
     aircraft: &Aircraft,
     plan: &SegmentPlan,
     atmosphere: Atmosphere,
     dt: f64,
+    keep_trace: bool,
 ) -> SegmentResult {
     let modes = modes(aircraft, plan.attitude);
     if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
         return steady(aircraft, plan, &modes, atmosphere);
     }
     let n = (plan.duration / dt - 1e-9).ceil().max(1.0) as usize;
-    let mut trace = empty_trace(aircraft, n + 1);
-    let (mut x, mut energy, mut peak, mut union, mut failed, mut first) =
-        (0.0, 0.0, 0.0f64, 0, 0, None);
+    let mut trace = empty_trace(aircraft, if keep_trace { n + 1 } else { 0 });
+    // At a fixed attitude the allocation matrix is the same every step: factor it once.
+    let allocator = match plan.attitude {
+        Attitude::Fixed(p) => Some(aircraft.layout.allocator(&modes, p)),
+        Attitude::WingBorne => None,
+    };
+    let (mut x, mut energy, mut peak, mut union, mut failed, mut first) = (0.0, 0.0, 0.0f64, 0, 0, None);
     let mut prev: Option<(f64, f64, f64)> = None; // (t, vx, power)
     let mut guess = 0.0;
     for i in 0..=n {
         let t = if i == n { plan.duration } else { i as f64 * dt };
-        let s = step(aircraft, plan, &modes, atmosphere, t, guess);
+        let s = step(aircraft, plan, &modes, allocator.as_ref(), atmosphere, t, guess);
         guess = s.trim.pitch;
         if let Some((t0, vx0, _)) = prev {
             x += 0.5 * (vx0 + s.vx) * (t - t0); // Eq. 18, trapezoidal
         }
-        let f = record(aircraft, &modes, atmosphere, &s, x, &mut trace);
-        let p = *trace.power.last().expect("just pushed");
+        let (p, f) = record(aircraft, &modes, atmosphere, &s, x, keep_trace.then_some(&mut trace));
         if let Some((t0, _, p0)) = prev {
             energy += 0.5 * (p0 + p) * (t - t0);
         }
@@ -343,16 +337,10 @@ pub fn fly_segment(
 }
 
 /// Steady flight (cruise): one trimmed step stands for the whole segment.
-fn steady(
-    aircraft: &Aircraft,
-    plan: &SegmentPlan,
-    modes: &[Mode],
-    atmosphere: Atmosphere,
-) -> SegmentResult {
+fn steady(aircraft: &Aircraft, plan: &SegmentPlan, modes: &[Mode], atmosphere: Atmosphere) -> SegmentResult {
     let mut trace = empty_trace(aircraft, 1);
-    let s = step(aircraft, plan, modes, atmosphere, 0.0, 0.0);
-    let f = record(aircraft, modes, atmosphere, &s, 0.0, &mut trace);
-    let p = trace.power[0];
+    let s = step(aircraft, plan, modes, None, atmosphere, 0.0, 0.0);
+    let (p, f) = record(aircraft, modes, atmosphere, &s, 0.0, Some(&mut trace));
     let failed = usize::from(f & FAILING != 0);
     let mut r = SegmentResult {
         kind: plan.kind,

@@ -160,16 +160,8 @@ impl Default for MissionParams {
                 hover_descent_s: 10.0,
             },
             reserve_range_fraction: 0.1,
-            climb: Coefficients {
-                a_altitude_s: 100.0,
-                a_speed_s: 100.0,
-                b: 3.0,
-            },
-            descent: Coefficients {
-                a_altitude_s: 110.0,
-                a_speed_s: 143.0,
-                b: 3.0,
-            },
+            climb: Coefficients { a_altitude_s: 100.0, a_speed_s: 100.0, b: 3.0 },
+            descent: Coefficients { a_altitude_s: 110.0, a_speed_s: 143.0, b: 3.0 },
             non_vertical_sink_mps: (457.2 - 15.24) / 300.0,
             non_vertical_pitch_speed_mps: 50.0,
             dt_s: 0.1,
@@ -191,36 +183,24 @@ impl MissionParams {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err((
-                    name.to_string(),
-                    format!("must be a positive finite number, got {v}"),
-                ))
+                Err((name.to_string(), format!("must be a positive finite number, got {v}")))
             }
         };
         positive("cruise_speed_mps", self.cruise_speed_mps)?;
         positive("hover_altitude_m", self.hover_altitude_m)?;
         positive("dt_s", self.dt_s)?;
         positive("non_vertical_sink_mps", self.non_vertical_sink_mps)?;
-        positive(
-            "non_vertical_pitch_speed_mps",
-            self.non_vertical_pitch_speed_mps,
-        )?;
+        positive("non_vertical_pitch_speed_mps", self.non_vertical_pitch_speed_mps)?;
         if !(self.reserve_range_fraction.is_finite() && self.reserve_range_fraction >= 0.0) {
             return Err(("reserve_range_fraction".into(), "must be >= 0".into()));
         }
         for (leg, l) in [("main", &self.main), ("reserve", &self.reserve)] {
             positive(&format!("{leg}.hover_climb_s"), l.hover_climb_s)?;
             positive(&format!("{leg}.transition_climb_s"), l.transition_climb_s)?;
-            positive(
-                &format!("{leg}.transition_descent_s"),
-                l.transition_descent_s,
-            )?;
+            positive(&format!("{leg}.transition_descent_s"), l.transition_descent_s)?;
             positive(&format!("{leg}.hover_descent_s"), l.hover_descent_s)?;
             if !(l.cruise_altitude_m.is_finite() && l.cruise_altitude_m > self.hover_altitude_m) {
-                return Err((
-                    format!("{leg}.cruise_altitude_m"),
-                    "must be above hover_altitude_m".into(),
-                ));
+                return Err((format!("{leg}.cruise_altitude_m"), "must be above hover_altitude_m".into()));
             }
         }
         for (name, c) in [("climb", &self.climb), ("descent", &self.descent)] {
@@ -239,11 +219,7 @@ impl MissionParams {
     /// to 460); the reserve's shorter transitions scale Table 5's `a` by the duration ratio.
     pub fn plan(&self, mission: Mission, landing: Landing) -> Vec<SegmentPlan> {
         let leg = self.leg(mission);
-        let (h0, h1, v) = (
-            self.hover_altitude_m,
-            leg.cruise_altitude_m,
-            self.cruise_speed_mps,
-        );
+        let (h0, h1, v) = (self.hover_altitude_m, leg.cruise_altitude_m, self.cruise_speed_mps);
         let scale = |t: f64| t / self.main.transition_climb_s;
         let level = Attitude::Fixed(0.0);
         let climb_t = leg.transition_climb_s;
@@ -252,11 +228,7 @@ impl MissionParams {
             SegmentPlan {
                 kind: SegmentKind::HoverClimb,
                 duration: leg.hover_climb_s,
-                altitude: Profile::Linear {
-                    from: 0.0,
-                    to: h0,
-                    duration: leg.hover_climb_s,
-                },
+                altitude: Profile::Linear { from: 0.0, to: h0, duration: leg.hover_climb_s },
                 speed: Profile::Hold(0.0),
                 attitude: level,
             },
@@ -319,21 +291,12 @@ impl MissionParams {
             Landing::NonVertical => {
                 // Eq. 34: constant sink; Eq. 35: pitch held at the glide angle at the reference speed.
                 let t = (h1 - h0) / self.non_vertical_sink_mps;
-                let pitch =
-                    -(self.non_vertical_sink_mps / self.non_vertical_pitch_speed_mps).atan();
+                let pitch = -(self.non_vertical_sink_mps / self.non_vertical_pitch_speed_mps).atan();
                 SegmentPlan {
                     kind: SegmentKind::TransitionDescent,
                     duration: t,
-                    altitude: Profile::Linear {
-                        from: h1,
-                        to: h0,
-                        duration: t,
-                    },
-                    speed: Profile::Linear {
-                        from: v,
-                        to: 0.0,
-                        duration: t,
-                    },
+                    altitude: Profile::Linear { from: h1, to: h0, duration: t },
+                    speed: Profile::Linear { from: v, to: 0.0, duration: t },
                     attitude: Attitude::Fixed(pitch),
                 }
             }
@@ -341,11 +304,7 @@ impl MissionParams {
         segments.push(SegmentPlan {
             kind: SegmentKind::HoverDescent,
             duration: leg.hover_descent_s,
-            altitude: Profile::Linear {
-                from: h0,
-                to: 0.0,
-                duration: leg.hover_descent_s,
-            },
+            altitude: Profile::Linear { from: h0, to: 0.0, duration: leg.hover_descent_s },
             speed: Profile::Hold(0.0),
             attitude: level,
         });
@@ -361,24 +320,14 @@ mod tests {
     fn table_1_main_mission_joins_up() {
         let p = MissionParams::default();
         let segs = p.plan(Mission::Main, Landing::Vertical);
-        assert_eq!(
-            segs.iter().map(|s| s.kind).collect::<Vec<_>>(),
-            SegmentKind::ALL
-        );
+        assert_eq!(segs.iter().map(|s| s.kind).collect::<Vec<_>>(), SegmentKind::ALL);
         // Each segment starts where the last one ended (altitude and speed).
         for w in segs.windows(2) {
             let (a, b) = (&w[0], &w[1]);
-            let end = (
-                a.altitude.at(a.duration).value,
-                a.speed.at(a.duration).value,
-            );
+            let end = (a.altitude.at(a.duration).value, a.speed.at(a.duration).value);
             let start = (b.altitude.at(0.0).value, b.speed.at(0.0).value);
             if a.kind != SegmentKind::Cruise {
-                assert!(
-                    (end.0 - start.0).abs() < 1e-9 && (end.1 - start.1).abs() < 1e-9,
-                    "{:?}",
-                    a.kind
-                );
+                assert!((end.0 - start.0).abs() < 1e-9 && (end.1 - start.1).abs() < 1e-9, "{:?}", a.kind);
             }
         }
         assert_eq!(segs[1].duration, 204.0);

@@ -20,14 +20,7 @@ pub enum Profile {
     /// Eq. 27 normalised to reach `to` at `duration`: from + (to - from) g(t) / g(T),
     /// g(t) = 1 - exp(-(t/a)^b). With `mirrored`, g runs backwards in time (T - t), which
     /// reflects the climb about the time axis for the vertical-landing descent.
-    Smooth {
-        from: f64,
-        to: f64,
-        a: f64,
-        b: f64,
-        duration: f64,
-        mirrored: bool,
-    },
+    Smooth { from: f64, to: f64, a: f64, b: f64, duration: f64, mirrored: bool },
 }
 
 /// Eq. 27 with C1 = 1 and its derivatives: (g, g', g'').
@@ -38,7 +31,7 @@ pub fn eq27(t: f64, a: f64, b: f64) -> (f64, f64, f64) {
         return (0.0, d1, 0.0);
     }
     let s = t / a;
-    let sb = s.powf(b);
+    let sb = if b == 3.0 { s * s * s } else { s.powf(b) };
     let e = (-sb).exp();
     let g = 1.0 - e;
     let d1 = b / a * (sb / s) * e;
@@ -50,44 +43,21 @@ impl Profile {
     /// Value and derivatives at time `t` into the segment.
     pub fn at(&self, t: f64) -> Sample {
         match *self {
-            Profile::Hold(v) => Sample {
-                value: v,
-                rate: 0.0,
-                accel: 0.0,
-            },
+            Profile::Hold(v) => Sample { value: v, rate: 0.0, accel: 0.0 },
             Profile::Linear { from, to, duration } => {
                 let f = (t / duration).clamp(0.0, 1.0);
-                Sample {
-                    value: from + (to - from) * f,
-                    rate: (to - from) / duration,
-                    accel: 0.0,
-                }
+                Sample { value: from + (to - from) * f, rate: (to - from) / duration, accel: 0.0 }
             }
-            Profile::Smooth {
-                from,
-                to,
-                a,
-                b,
-                duration,
-                mirrored,
-            } => {
+            Profile::Smooth { from, to, a, b, duration, mirrored } => {
                 let (g_end, _, _) = eq27(duration, a, b);
                 let span = (to - from) / g_end;
                 if mirrored {
                     let (g, d1, d2) = eq27((duration - t).max(0.0), a, b);
                     // value = to - span g(T - t): equals `from` at t = 0 and `to` at t = T.
-                    Sample {
-                        value: to - span * g,
-                        rate: span * d1,
-                        accel: -span * d2,
-                    }
+                    Sample { value: to - span * g, rate: span * d1, accel: -span * d2 }
                 } else {
                     let (g, d1, d2) = eq27(t, a, b);
-                    Sample {
-                        value: from + span * g,
-                        rate: span * d1,
-                        accel: span * d2,
-                    }
+                    Sample { value: from + span * g, rate: span * d1, accel: span * d2 }
                 }
             }
         }
@@ -100,48 +70,17 @@ mod tests {
 
     fn central(p: &Profile, t: f64, h: f64) -> (f64, f64) {
         let (a, b, c) = (p.at(t - h), p.at(t), p.at(t + h));
-        (
-            (c.value - a.value) / (2.0 * h),
-            (c.value - 2.0 * b.value + a.value) / (h * h),
-        )
+        ((c.value - a.value) / (2.0 * h), (c.value - 2.0 * b.value + a.value) / (h * h))
     }
 
     #[test]
     fn derivatives_match_finite_differences() {
         // Table 5's climb (a = 100, b = 3) and descent (a = 110 and 143, mirrored) over 204 s.
         let profiles = [
-            Profile::Smooth {
-                from: 15.24,
-                to: 457.2,
-                a: 100.0,
-                b: 3.0,
-                duration: 204.0,
-                mirrored: false,
-            },
-            Profile::Smooth {
-                from: 457.2,
-                to: 15.24,
-                a: 110.0,
-                b: 3.0,
-                duration: 204.0,
-                mirrored: true,
-            },
-            Profile::Smooth {
-                from: 70.0,
-                to: 0.0,
-                a: 143.0,
-                b: 3.0,
-                duration: 204.0,
-                mirrored: true,
-            },
-            Profile::Smooth {
-                from: 0.0,
-                to: 1.0,
-                a: 2.0,
-                b: 1.7,
-                duration: 5.0,
-                mirrored: false,
-            },
+            Profile::Smooth { from: 15.24, to: 457.2, a: 100.0, b: 3.0, duration: 204.0, mirrored: false },
+            Profile::Smooth { from: 457.2, to: 15.24, a: 110.0, b: 3.0, duration: 204.0, mirrored: true },
+            Profile::Smooth { from: 70.0, to: 0.0, a: 143.0, b: 3.0, duration: 204.0, mirrored: true },
+            Profile::Smooth { from: 0.0, to: 1.0, a: 2.0, b: 1.7, duration: 5.0, mirrored: false },
         ];
         for p in &profiles {
             for i in 1..200 {
@@ -154,16 +93,8 @@ mod tests {
                 let s = p.at(t);
                 let (d1, d2) = central(p, t, 1e-3);
                 let scale = s.value.abs().max(1.0);
-                assert!(
-                    (s.rate - d1).abs() < 1e-6 * scale,
-                    "rate at {t}: {} vs {d1}",
-                    s.rate
-                );
-                assert!(
-                    (s.accel - d2).abs() < 1e-4 * scale.sqrt(),
-                    "accel at {t}: {} vs {d2}",
-                    s.accel
-                );
+                assert!((s.rate - d1).abs() < 1e-6 * scale, "rate at {t}: {} vs {d1}", s.rate);
+                assert!((s.accel - d2).abs() < 1e-4 * scale.sqrt(), "accel at {t}: {} vs {d2}", s.accel);
             }
         }
     }
@@ -171,24 +102,10 @@ mod tests {
     #[test]
     fn smooth_profiles_meet_their_end_states() {
         // Limit case: the normalised Eq. 27 starts at `from` and ends at `to` exactly.
-        let climb = Profile::Smooth {
-            from: 0.0,
-            to: 70.0,
-            a: 100.0,
-            b: 3.0,
-            duration: 204.0,
-            mirrored: false,
-        };
+        let climb = Profile::Smooth { from: 0.0, to: 70.0, a: 100.0, b: 3.0, duration: 204.0, mirrored: false };
         assert_eq!(climb.at(0.0).value, 0.0);
         assert!((climb.at(204.0).value - 70.0).abs() < 1e-12);
-        let descent = Profile::Smooth {
-            from: 70.0,
-            to: 0.0,
-            a: 143.0,
-            b: 3.0,
-            duration: 204.0,
-            mirrored: true,
-        };
+        let descent = Profile::Smooth { from: 70.0, to: 0.0, a: 143.0, b: 3.0, duration: 204.0, mirrored: true };
         assert!((descent.at(0.0).value - 70.0).abs() < 1e-12);
         assert!(descent.at(204.0).value.abs() < 1e-12);
         // b = 3: the climb starts from rest with no rate and the descent ends with none.
@@ -207,11 +124,7 @@ mod tests {
 
     #[test]
     fn linear_profile_has_constant_rate() {
-        let p = Profile::Linear {
-            from: 457.2,
-            to: 15.24,
-            duration: 300.0,
-        };
+        let p = Profile::Linear { from: 457.2, to: 15.24, duration: 300.0 };
         assert!((p.at(150.0).value - 236.22).abs() < 1e-9);
         assert!((p.at(10.0).rate + 441.96 / 300.0).abs() < 1e-12);
     }

@@ -25,14 +25,7 @@ impl Columns {
     }
 
     /// Every column is nullable, so a schema never depends on the data (a failed row is nulls).
-    fn push(
-        &mut self,
-        name: &str,
-        unit: &str,
-        data_type: DataType,
-        nullable: bool,
-        array: ArrayRef,
-    ) {
+    fn push(&mut self, name: &str, unit: &str, data_type: DataType, nullable: bool, array: ArrayRef) {
         let mut field = Field::new(name, data_type, nullable);
         if !unit.is_empty() {
             field = field.with_metadata(HashMap::from([("unit".to_string(), unit.to_string())]));
@@ -43,23 +36,14 @@ impl Columns {
     }
 
     /// A text column.
-    pub fn text<S: AsRef<str>>(
-        &mut self,
-        name: &str,
-        values: impl IntoIterator<Item = Option<S>>,
-    ) -> &mut Self {
+    pub fn text<S: AsRef<str>>(&mut self, name: &str, values: impl IntoIterator<Item = Option<S>>) -> &mut Self {
         let array: StringArray = values.into_iter().collect();
         self.push(name, "", DataType::Utf8, true, Arc::new(array));
         self
     }
 
     /// A float column with its unit ("" for dimensionless).
-    pub fn float(
-        &mut self,
-        name: &str,
-        unit: &str,
-        values: impl IntoIterator<Item = Option<f64>>,
-    ) -> &mut Self {
+    pub fn float(&mut self, name: &str, unit: &str, values: impl IntoIterator<Item = Option<f64>>) -> &mut Self {
         let array: Float64Array = values.into_iter().collect();
         self.push(name, unit, DataType::Float64, true, Arc::new(array));
         self
@@ -74,18 +58,11 @@ impl Columns {
 
     /// "column=unit" pairs, comma separated, for the file's key-value metadata.
     pub fn units(&self) -> String {
-        self.units
-            .iter()
-            .map(|(c, u)| format!("{c}={u}"))
-            .collect::<Vec<_>>()
-            .join(",")
+        self.units.iter().map(|(c, u)| format!("{c}={u}")).collect::<Vec<_>>().join(",")
     }
 
     /// The batch, with `metadata` and the units on its schema.
-    pub fn batch(
-        &self,
-        metadata: &[(String, String)],
-    ) -> Result<RecordBatch, arrow::error::ArrowError> {
+    pub fn batch(&self, metadata: &[(String, String)]) -> Result<RecordBatch, arrow::error::ArrowError> {
         let mut meta: HashMap<String, String> = metadata.iter().cloned().collect();
         meta.insert("evtol.units".into(), self.units());
         let schema = Schema::new(self.fields.clone()).with_metadata(meta);
@@ -97,12 +74,9 @@ impl Columns {
         let batch = self.batch(metadata).map_err(std::io::Error::other)?;
         write_atomically(path, |file| {
             let props = WriterProperties::builder()
-                .set_compression(Compression::ZSTD(
-                    ZstdLevel::try_new(3).map_err(std::io::Error::other)?,
-                ))
+                .set_compression(Compression::ZSTD(ZstdLevel::try_new(3).map_err(std::io::Error::other)?))
                 .build();
-            let mut writer = ArrowWriter::try_new(file, batch.schema(), Some(props))
-                .map_err(std::io::Error::other)?;
+            let mut writer = ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(std::io::Error::other)?;
             writer.write(&batch).map_err(std::io::Error::other)?;
             writer.close().map_err(std::io::Error::other)?;
             Ok(())
@@ -116,10 +90,7 @@ pub fn write_atomically(
     path: &Path,
     fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)?;
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));

@@ -1,5 +1,8 @@
-//! Outputs at the edge: result columns to Parquet files (atomically), and the fleet table.
-//! Reads results, never recomputes physics.
+//! Outputs at the edge: part files as cases finish, shard manifests, the polars aggregation and
+//! the fleet table. Reads results, never recomputes physics.
 
+pub mod aggregate;
 pub mod columns;
-pub mod fleet;
+pub mod manifest;
+pub mod parts;
+pub mod table;

@@ -23,10 +23,7 @@ impl Viterna {
     /// Viterna & Corrigan (1982): A2 = (CLs - CDmax sin cos) sin / cos^2, B2 = (CDs - CDmax sin^2) / cos.
     fn at(end: PolarPoint, cd_max: f64) -> Self {
         let (s, c) = end.alpha.sin_cos();
-        Viterna {
-            a2: (end.cl - cd_max * s * c) * s / (c * c),
-            b2: (end.cd - cd_max * s * s) / c,
-        }
+        Viterna { a2: (end.cl - cd_max * s * c) * s / (c * c), b2: (end.cd - cd_max * s * s) / c }
     }
 }
 
@@ -83,20 +80,12 @@ impl Polar {
         if !full_circle && (first.alpha <= -PI / 2.0 || last.alpha >= PI / 2.0) {
             return Err(PolarError::OutOfRange);
         }
-        Ok(Polar {
-            low: Viterna::at(first, cd_max),
-            high: Viterna::at(last, cd_max),
-            points,
-            cd_max,
-        })
+        Ok(Polar { low: Viterna::at(first, cd_max), high: Viterna::at(last, cd_max), points, cd_max })
     }
 
     /// The measured range, radians.
     pub fn measured_range(&self) -> (f64, f64) {
-        (
-            self.points[0].alpha,
-            self.points[self.points.len() - 1].alpha,
-        )
+        (self.points[0].alpha, self.points[self.points.len() - 1].alpha)
     }
 
     /// Whether the value at `alpha` is a measured one or derived.
@@ -112,11 +101,7 @@ impl Polar {
     /// Section lift and drag coefficients (cl, cd) at any angle of attack, radians.
     pub fn coefficients(&self, alpha: f64) -> (f64, f64) {
         // Wrap into (-pi, pi].
-        let a = if alpha.abs() <= PI {
-            alpha
-        } else {
-            alpha - 2.0 * PI * ((alpha + PI) / (2.0 * PI)).floor()
-        };
+        let a = if alpha.abs() <= PI { alpha } else { alpha - 2.0 * PI * ((alpha + PI) / (2.0 * PI)).floor() };
         let (lo, hi) = self.measured_range();
         if lo <= -PI / 2.0 || hi >= PI / 2.0 {
             // A full-circle table: measured (or tabulated) everywhere.
@@ -139,23 +124,13 @@ impl Polar {
         let pts = &self.points;
         let (lo, hi) = (pts[0], pts[pts.len() - 1]);
         if a < lo.alpha {
-            return if lo.alpha <= -PI / 2.0 {
-                (lo.cl, lo.cd)
-            } else {
-                self.viterna(a, self.low)
-            };
+            return if lo.alpha <= -PI / 2.0 { (lo.cl, lo.cd) } else { self.viterna(a, self.low) };
         }
         if a > hi.alpha {
-            return if hi.alpha >= PI / 2.0 {
-                (hi.cl, hi.cd)
-            } else {
-                self.viterna(a, self.high)
-            };
+            return if hi.alpha >= PI / 2.0 { (hi.cl, hi.cd) } else { self.viterna(a, self.high) };
         }
         // First point with alpha > a; the segment is [i-1, i].
-        let i = pts
-            .partition_point(|p| p.alpha <= a)
-            .clamp(1, pts.len() - 1);
+        let i = pts.partition_point(|p| p.alpha <= a).clamp(1, pts.len() - 1);
         let (p0, p1) = (pts[i - 1], pts[i]);
         let f = (a - p0.alpha) / (p1.alpha - p0.alpha);
         (p0.cl + f * (p1.cl - p0.cl), p0.cd + f * (p1.cd - p0.cd))
@@ -179,19 +154,10 @@ mod tests {
     }
 
     fn sample() -> Polar {
-        let pts = [
-            (-8.0, -0.5, 0.011),
-            (0.0, 0.3, 0.006),
-            (10.0, 1.25, 0.02),
-            (20.0, 1.05, 0.2),
-        ]
-        .iter()
-        .map(|&(a, cl, cd)| PolarPoint {
-            alpha: deg(a),
-            cl,
-            cd,
-        })
-        .collect();
+        let pts = [(-8.0, -0.5, 0.011), (0.0, 0.3, 0.006), (10.0, 1.25, 0.02), (20.0, 1.05, 0.2)]
+            .iter()
+            .map(|&(a, cl, cd)| PolarPoint { alpha: deg(a), cl, cd })
+            .collect();
         Polar::new(pts, viterna_cd_max(8.41)).unwrap()
     }
 
@@ -210,10 +176,7 @@ mod tests {
         let (lo, hi) = p.measured_range();
         for end in [lo, hi] {
             let (a, b) = (p.coefficients(end - 1e-9), p.coefficients(end + 1e-9));
-            assert!(
-                (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6,
-                "jump at {end}"
-            );
+            assert!((a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6, "jump at {end}");
         }
         for a in [deg(90.0), deg(-90.0)] {
             let (cl, cd) = p.coefficients(a);
@@ -223,27 +186,14 @@ mod tests {
         // Continuous across +/-90 and the +/-180 wrap.
         for a in [deg(90.0), deg(-90.0), deg(180.0)] {
             let (x, y) = (p.coefficients(a - 1e-7), p.coefficients(a + 1e-7));
-            assert!(
-                (x.0 - y.0).abs() < 1e-5 && (x.1 - y.1).abs() < 1e-5,
-                "jump at {a}"
-            );
+            assert!((x.0 - y.0).abs() < 1e-5 && (x.1 - y.1).abs() < 1e-5, "jump at {a}");
         }
     }
 
     #[test]
     fn unsorted_or_short_tables_are_refused() {
-        let p = |a: f64| PolarPoint {
-            alpha: a,
-            cl: 0.0,
-            cd: 0.01,
-        };
-        assert_eq!(
-            Polar::new(vec![p(0.0)], 1.2).unwrap_err(),
-            PolarError::TooFew(1)
-        );
-        assert_eq!(
-            Polar::new(vec![p(0.1), p(0.0)], 1.2).unwrap_err(),
-            PolarError::NotIncreasing(2)
-        );
+        let p = |a: f64| PolarPoint { alpha: a, cl: 0.0, cd: 0.01 };
+        assert_eq!(Polar::new(vec![p(0.0)], 1.2).unwrap_err(), PolarError::TooFew(1));
+        assert_eq!(Polar::new(vec![p(0.1), p(0.0)], 1.2).unwrap_err(), PolarError::NotIncreasing(2));
     }
 }

@@ -76,8 +76,7 @@ impl Rotor {
         let cp_induced = self.kappa * ct * ct / (2.0 * (lambda * lambda + mu * mu).sqrt()); // Eq. 3
         let cp_profile = self.solidity * self.cd0 / 8.0 * (1.0 + 4.6 * mu * mu); // Eq. 5
         let cp_motion = ct * lambda_c; // Eq. 7, V_net taken along the thrust axis
-        let (induced, profile, motion) =
-            (cp_induced * scale, cp_profile * scale, cp_motion * scale);
+        let (induced, profile, motion) = (cp_induced * scale, cp_profile * scale, cp_motion * scale);
         let vh = self.hover_induced_velocity(op.thrust, op.density);
         let descent_ratio = op.axial_velocity / vh;
         RotorPower {
@@ -95,38 +94,53 @@ impl Rotor {
 
 /// Inflow ratio from momentum theory: lambda = lambda_c + C_T / (2 sqrt(mu^2 + lambda^2)).
 ///
-/// Bracketed Newton (rtsafe). Of several roots (only possible in steep slow descent) it takes the
-/// normal-working-state one, continuous with hover. Returns lambda_c when C_T = 0.
+/// Solved as F(lambda) = 2 (lambda - lambda_c) sqrt(mu^2 + lambda^2) - C_T = 0. On
+/// lambda >= max(lambda_c, 0), F is increasing and convex, so Newton's method started at any point
+/// with F >= 0 falls monotonically onto the root; the first-order inflow is such a point and is
+/// close to the root in forward flight. A root below zero (fast descent at low thrust) is found by
+/// Newton kept inside a sign-changing bracket. Of several roots (only possible in steep slow
+/// descent) the normal-working-state one, continuous with hover, is taken. Returns lambda_c when
+/// C_T = 0.
 pub fn solve_inflow(ct: f64, mu: f64, lambda_c: f64) -> f64 {
     if ct <= 0.0 {
         return lambda_c;
     }
-    let residual = |l: f64| {
-        let r2 = mu * mu + l * l;
-        let r = r2.sqrt();
-        (l - lambda_c - ct / (2.0 * r), 1.0 + ct * l / (2.0 * r2 * r))
+    let f = |l: f64| {
+        let s = (mu * mu + l * l).sqrt();
+        let d = l - lambda_c;
+        (2.0 * d * s - ct, 2.0 * s + 2.0 * d * l / s)
     };
-    // R(hi) >= 0 at hi = max(lambda_c, 0) + sqrt(C_T / 2): momentum alone already exceeds the load.
-    let hi = lambda_c.max(0.0) + (ct / 2.0).sqrt();
-    // Positive root when R(0+) < 0 (always so in climb, hover, or mu = 0); else in [lambda_c, 0].
-    let at_zero = if mu > 0.0 {
-        -lambda_c - ct / (2.0 * mu)
+    let base = lambda_c.max(0.0);
+    // F(0+) < 0 means the root is positive (always so in climb, hover, or mu = 0).
+    let positive = mu == 0.0 || lambda_c >= 0.0 || 2.0 * (-lambda_c) * mu < ct;
+    if positive {
+        // Upper starting points with F >= 0: momentum alone, and the first-order inflow.
+        let hi = base + (ct / 2.0).sqrt();
+        let first_order = base + ct / (2.0 * (mu * mu + base * base).sqrt());
+        let mut x = if first_order.is_finite() { hi.min(first_order) } else { hi };
+        for _ in 0..60 {
+            let (fx, dfx) = f(x);
+            if fx <= 0.0 {
+                return x;
+            }
+            let next = x - fx / dfx;
+            // Quadratic convergence: after a step below 1e-9 of x the error is near 1e-18 of x.
+            if next >= x - 1e-9 * x.abs().max(1e-12) {
+                return next;
+            }
+            x = next.max(base);
+        }
+        x
     } else {
-        f64::NEG_INFINITY
-    };
-    let (lo, hi) = if at_zero < 0.0 {
-        (0.0, hi)
-    } else {
-        (lambda_c, 0.0)
-    };
-    rtsafe(residual, lo, hi)
+        rtsafe(f, lambda_c, 0.0)
+    }
 }
 
-/// Newton's method kept inside a sign-changing bracket [lo, hi] with R(lo) <= 0 <= R(hi).
+/// Newton's method kept inside a sign-changing bracket [lo, hi] with F(lo) <= 0 <= F(hi).
 fn rtsafe(f: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64) -> f64 {
     let mut x = hi;
     let (mut fx, mut dfx) = f(x);
-    for _ in 0..100 {
+    for _ in 0..200 {
         if fx == 0.0 {
             return x;
         }
@@ -136,12 +150,8 @@ fn rtsafe(f: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64) -> f64 {
             hi = x;
         }
         let newton = x - fx / dfx;
-        let next = if dfx > 0.0 && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        if (next - x).abs() <= 1e-15 * (1.0 + x.abs()) || hi - lo <= 1e-15 {
+        let next = if dfx > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        if (next - x).abs() <= 1e-15 * x.abs().max(1e-12) || hi - lo <= 1e-15 * hi.abs().max(lo.abs()).max(1e-12) {
             return next;
         }
         x = next;
@@ -157,22 +167,11 @@ mod tests {
     const RHO: f64 = 1.225;
 
     fn rotor(kappa: f64, solidity: f64) -> Rotor {
-        Rotor {
-            radius: 1.95,
-            tip_speed: 182.88,
-            solidity,
-            cd0: 0.012,
-            kappa,
-        }
+        Rotor { radius: 1.95, tip_speed: 182.88, solidity, cd0: 0.012, kappa }
     }
 
     fn hover(thrust: f64) -> OperatingPoint {
-        OperatingPoint {
-            thrust,
-            axial_velocity: 0.0,
-            inplane_velocity: 0.0,
-            density: RHO,
-        }
+        OperatingPoint { thrust, axial_velocity: 0.0, inplane_velocity: 0.0, density: RHO }
     }
 
     #[test]
@@ -182,11 +181,7 @@ mod tests {
         for t in [100.0, 7787.0, 20_000.0] {
             let p = r.power(&hover(t));
             let ideal = t.powf(1.5) / (2.0 * RHO * r.disk_area()).sqrt();
-            assert!(
-                (p.total - ideal).abs() < 1e-9 * ideal,
-                "{t}: {} vs {ideal}",
-                p.total
-            );
+            assert!((p.total - ideal).abs() < 1e-9 * ideal, "{t}: {} vs {ideal}", p.total);
         }
     }
 
@@ -229,21 +224,11 @@ mod tests {
             inplane_velocity: vi,
             density: RHO,
         };
-        for &(va, vi) in &[
-            (0.0, 0.0),
-            (5.0, 0.0),
-            (-3.0, 0.0),
-            (0.0, 30.0),
-            (70.0, 0.0),
-            (-2.0, 60.0),
-        ] {
+        for &(va, vi) in &[(0.0, 0.0), (5.0, 0.0), (-3.0, 0.0), (0.0, 30.0), (70.0, 0.0), (-2.0, 60.0)] {
             let mut prev = r.power(&op(500.0, va, vi)).total;
             for i in 1..5000 {
                 let p = r.power(&op(500.0 + i as f64, va, vi)).total;
-                assert!(
-                    (p - prev).abs() < 500.0,
-                    "thrust jump at {i} N ({va}, {vi}): {prev} -> {p}"
-                );
+                assert!((p - prev).abs() < 500.0, "thrust jump at {i} N ({va}, {vi}): {prev} -> {p}");
                 prev = p;
             }
         }
@@ -252,10 +237,7 @@ mod tests {
             for i in 1..9000 {
                 let v = -20.0 + 0.01 * i as f64;
                 let p = r.power(&op(t, v, 0.0)).total;
-                assert!(
-                    (p - prev).abs() < 0.02 * t,
-                    "axial speed jump at {v} m/s: {prev} -> {p}"
-                );
+                assert!((p - prev).abs() < 0.02 * t, "axial speed jump at {v} m/s: {prev} -> {p}");
                 prev = p;
                 let q = r.power(&op(t, 0.0, 0.01 * i as f64)).total;
                 let q0 = r.power(&op(t, 0.0, 0.01 * (i - 1) as f64)).total;

@@ -102,19 +102,13 @@ pub struct Trim {
 impl Trim {
     /// Largest of |F_x|, |F_z| and |M| / arm left unbalanced, N.
     pub fn imbalance(&self, layout: &Layout) -> f64 {
-        self.residual[0]
-            .abs()
-            .max(self.residual[1].abs())
-            .max(self.residual[2].abs() / layout.arm)
+        self.residual[0].abs().max(self.residual[1].abs()).max(self.residual[2].abs() / layout.arm)
     }
 }
 
 impl Layout {
     pub fn new(groups: Vec<GroupGeometry>) -> Self {
-        let arm = groups
-            .iter()
-            .map(|g| g.x.abs().max(g.z.abs()))
-            .fold(1.0, f64::max);
+        let arm = groups.iter().map(|g| g.x.abs().max(g.z.abs())).fold(1.0, f64::max);
         Layout { groups, arm }
     }
 
@@ -126,29 +120,14 @@ impl Layout {
 
     fn columns(&self, modes: &[Mode], pitch: f64) -> (usize, [Column; MAX_UNKNOWNS]) {
         let (s, c) = pitch.sin_cos();
-        let blank = Column {
-            group: 0,
-            dir: (0.0, 0.0),
-            effect: Vector3::zeros(),
-            weight: 0.0,
-            nonnegative: false,
-        };
+        let blank = Column { group: 0, dir: (0.0, 0.0), effect: Vector3::zeros(), weight: 0.0, nonnegative: false };
         let mut cols = [blank; MAX_UNKNOWNS];
         let mut n = 0;
         let mut push = |group: usize, dir: (f64, f64), nonnegative: bool| {
             let geo = &self.groups[group];
-            let effect = Vector3::new(
-                dir.0 * c - dir.1 * s,
-                dir.0 * s + dir.1 * c,
-                (geo.x * dir.1 - geo.z * dir.0) / self.arm,
-            );
-            cols[n] = Column {
-                group,
-                dir,
-                effect,
-                weight: geo.disk_area,
-                nonnegative,
-            };
+            let effect =
+                Vector3::new(dir.0 * c - dir.1 * s, dir.0 * s + dir.1 * c, (geo.x * dir.1 - geo.z * dir.0) / self.arm);
+            cols[n] = Column { group, dir, effect, weight: geo.disk_area, nonnegative };
             n += 1;
         };
         for (g, (geo, mode)) in self.groups.iter().zip(modes).enumerate() {
@@ -168,7 +147,21 @@ impl Layout {
 
     /// Allocates the rotor force `required` = (F_x, F_z, M) at attitude `pitch` (Eqs. 8-9).
     pub fn trim(&self, modes: &[Mode], pitch: f64, required: [f64; 3]) -> Trim {
-        let (n, mut cols) = self.columns(modes, pitch);
+        self.allocator(modes, pitch).trim(required)
+    }
+
+    /// The allocation at a fixed attitude, factored once for many required forces.
+    pub fn allocator(&self, modes: &[Mode], pitch: f64) -> Allocator<'_> {
+        let (n, cols) = self.columns(modes, pitch);
+        let mut m = Matrix3::zeros();
+        for c in &cols[..n] {
+            m += c.effect * c.effect.transpose() * c.weight;
+        }
+        Allocator { layout: self, n, cols, pitch, cholesky: m.cholesky() }
+    }
+
+    /// The general allocation: clamp negative lift thrust and re-solve until none is left.
+    fn trim_with(&self, n: usize, mut cols: [Column; MAX_UNKNOWNS], pitch: f64, required: [f64; 3]) -> Trim {
         let f = Vector3::new(required[0], required[1], required[2] / self.arm);
         let mut clamped = Vec::new();
         let mut u = [0.0; MAX_UNKNOWNS];
@@ -189,14 +182,7 @@ impl Layout {
         self.assemble(&cols[..n], &u, pitch, &f, clamped)
     }
 
-    fn assemble(
-        &self,
-        cols: &[Column],
-        u: &[f64],
-        pitch: f64,
-        f: &Vector3<f64>,
-        clamped: Vec<usize>,
-    ) -> Trim {
+    fn assemble(&self, cols: &[Column], u: &[f64], pitch: f64, f: &Vector3<f64>, clamped: Vec<usize>) -> Trim {
         let (s, c) = pitch.sin_cos();
         let mut thrust = vec![GroupThrust::default(); self.groups.len()];
         let mut total = Vector3::zeros();
@@ -211,12 +197,7 @@ impl Layout {
             t.z = t.body_x * s + t.body_z * c;
         }
         let r = total - f;
-        Trim {
-            pitch,
-            thrust,
-            residual: [r[0], r[1], r[2] * self.arm],
-            clamped,
-        }
+        Trim { pitch, thrust, residual: [r[0], r[1], r[2] * self.arm], clamped }
     }
 
     /// Trim with the pitch attitude free: the pitch at which the rotors, in `modes`, balance all
@@ -251,21 +232,11 @@ impl Layout {
         let f = Vector3::new(required[0], required[1], required[2] / self.arm);
         let mut u = [0.0; MAX_UNKNOWNS];
         solve_min_norm(&cols[..n], &f, [true, false, true], &mut u);
-        let fz: f64 = cols[..n]
-            .iter()
-            .zip(&u)
-            .map(|(c, uj)| c.effect[1] * uj)
-            .sum();
+        let fz: f64 = cols[..n].iter().zip(&u).map(|(c, uj)| c.effect[1] * uj).sum();
         fz - f[1]
     }
 
-    fn pitch_root(
-        &self,
-        modes: &[Mode],
-        guess: f64,
-        limit: f64,
-        required: &impl Fn(f64) -> [f64; 3],
-    ) -> Option<f64> {
+    fn pitch_root(&self, modes: &[Mode], guess: f64, limit: f64, required: &impl Fn(f64) -> [f64; 3]) -> Option<f64> {
         let s = |p: f64| self.leftover_z(modes, p, required(p));
         let step = 0.25f64.to_radians();
         let s0 = s(guess);
@@ -286,6 +257,38 @@ impl Layout {
             }
         }
         None
+    }
+}
+
+/// A factored allocation at one attitude (see `Layout::allocator`).
+pub struct Allocator<'a> {
+    layout: &'a Layout,
+    n: usize,
+    cols: [Column; MAX_UNKNOWNS],
+    pitch: f64,
+    cholesky: Option<nalgebra::Cholesky<f64, nalgebra::U3>>,
+}
+
+impl Allocator<'_> {
+    /// Allocates `required` = (F_x, F_z, M): the factored solve when no lift rotor would pull
+    /// down, otherwise the general clamp-and-re-solve.
+    pub fn trim(&self, required: [f64; 3]) -> Trim {
+        let layout = self.layout;
+        if let Some(ch) = &self.cholesky {
+            let f = Vector3::new(required[0], required[1], required[2] / layout.arm);
+            let y = ch.solve(&f);
+            let mut u = [0.0; MAX_UNKNOWNS];
+            let scale = f.amax().max(1.0);
+            let mut ok = true;
+            for (j, c) in self.cols[..self.n].iter().enumerate() {
+                u[j] = c.weight * c.effect.dot(&y);
+                ok &= !(c.nonnegative && u[j] < -1e-12 * scale);
+            }
+            if ok {
+                return layout.assemble(&self.cols[..self.n], &u, self.pitch, &f, Vec::new());
+            }
+        }
+        layout.trim_with(self.n, self.cols, self.pitch, required)
     }
 }
 
@@ -312,11 +315,7 @@ fn bisect(f: &impl Fn(f64) -> f64, mut a: f64, fa: f64, mut b: f64) -> f64 {
 /// Weighted minimum-norm solution of B u = f over the rows in `rows`: u = W B^T (B W B^T)^+ f.
 /// With a singular B W B^T (fewer independent unknowns than rows) it is the least-squares one.
 fn solve_min_norm(cols: &[Column], f: &Vector3<f64>, rows: [bool; 3], u: &mut [f64]) {
-    let mask = Vector3::new(
-        rows[0] as u8 as f64,
-        rows[1] as u8 as f64,
-        rows[2] as u8 as f64,
-    );
+    let mask = Vector3::new(rows[0] as u8 as f64, rows[1] as u8 as f64, rows[2] as u8 as f64);
     let mut m = Matrix3::zeros();
     for c in cols {
         let e = c.effect.component_mul(&mask);
@@ -355,30 +354,15 @@ mod tests {
         // Front tilt rotors 3 m ahead, rear lift rotors 3 m behind, thrust lines through the CG height.
         let area = 2.0 * std::f64::consts::PI * 1.955f64.powi(2);
         Layout::new(vec![
-            GroupGeometry {
-                role: Role::Tilt,
-                x: 3.0,
-                z: 0.0,
-                disk_area: area,
-            },
-            GroupGeometry {
-                role: Role::Lift,
-                x: -3.0,
-                z: 0.0,
-                disk_area: area,
-            },
+            GroupGeometry { role: Role::Tilt, x: 3.0, z: 0.0, disk_area: area },
+            GroupGeometry { role: Role::Lift, x: -3.0, z: 0.0, disk_area: area },
         ])
     }
 
     fn balanced(l: &Layout, t: &Trim, f: [f64; 3]) {
         let fx: f64 = t.thrust.iter().map(|g| g.x).sum();
         let fz: f64 = t.thrust.iter().map(|g| g.z).sum();
-        let m: f64 = t
-            .thrust
-            .iter()
-            .enumerate()
-            .map(|(g, th)| l.moment(g, th.body_x, th.body_z))
-            .sum();
+        let m: f64 = t.thrust.iter().enumerate().map(|(g, th)| l.moment(g, th.body_x, th.body_z)).sum();
         let scale = f.iter().fold(1.0f64, |a, v| a.max(v.abs()));
         for (got, want) in [(fx, f[0]), (fz, f[1]), (m, f[2])] {
             assert!((got - want).abs() <= 1e-9 * scale, "{got} vs {want}");
@@ -410,30 +394,10 @@ mod tests {
         // Two identical lift groups at the same arm and a pusher: the min-norm split is 50/50.
         let a = 10.0;
         let l = Layout::new(vec![
-            GroupGeometry {
-                role: Role::Lift,
-                x: 1.0,
-                z: 0.0,
-                disk_area: a,
-            },
-            GroupGeometry {
-                role: Role::Lift,
-                x: 1.0,
-                z: 0.0,
-                disk_area: a,
-            },
-            GroupGeometry {
-                role: Role::Lift,
-                x: -1.0,
-                z: 0.0,
-                disk_area: 2.0 * a,
-            },
-            GroupGeometry {
-                role: Role::Pusher,
-                x: -5.0,
-                z: 0.0,
-                disk_area: a,
-            },
+            GroupGeometry { role: Role::Lift, x: 1.0, z: 0.0, disk_area: a },
+            GroupGeometry { role: Role::Lift, x: 1.0, z: 0.0, disk_area: a },
+            GroupGeometry { role: Role::Lift, x: -1.0, z: 0.0, disk_area: 2.0 * a },
+            GroupGeometry { role: Role::Pusher, x: -5.0, z: 0.0, disk_area: a },
         ]);
         let f = [1000.0, 20_000.0, 0.0];
         let t = l.trim(&[Mode::Free; 4], 0.0, f);
@@ -458,14 +422,7 @@ mod tests {
         // Held front shaft at 60 deg, rear lift rotor; a required force that depends on pitch.
         let l = generic();
         let need = |p: f64| [1500.0 + 4000.0 * p, 30_000.0 - 2000.0 * p, 0.0];
-        let t = l
-            .trim_pitch_free(
-                &[Mode::Held(60f64.to_radians()), Mode::Free],
-                0.0,
-                0.8,
-                need,
-            )
-            .unwrap();
+        let t = l.trim_pitch_free(&[Mode::Held(60f64.to_radians()), Mode::Free], 0.0, 0.8, need).unwrap();
         balanced(&l, &t, need(t.pitch));
         let shaft = t.thrust[0].body_z.atan2(t.thrust[0].body_x);
         assert!((shaft - 60f64.to_radians()).abs() < 1e-12);

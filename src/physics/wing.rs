@@ -80,11 +80,7 @@ mod tests {
         // A linear section: cl = 2 pi alpha, cd = 0.01 over +/-10 deg.
         let pts = [-10.0f64, 10.0]
             .iter()
-            .map(|d| PolarPoint {
-                alpha: d.to_radians(),
-                cl: 2.0 * std::f64::consts::PI * d.to_radians(),
-                cd: 0.01,
-            })
+            .map(|d| PolarPoint { alpha: d.to_radians(), cl: 2.0 * std::f64::consts::PI * d.to_radians(), cd: 0.01 })
             .collect();
         Wing {
             area: 20.0,

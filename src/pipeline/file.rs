@@ -1,8 +1,9 @@
 //! What a pipeline file says, exactly as written (serde; unknown keys refused).
 
+use super::variants::{Combine, Values};
 use super::PipelineError;
 use crate::mission::evaluate::PowerBasis;
-use crate::mission::plan::MissionParams;
+use crate::mission::plan::{Mission, MissionParams};
 use crate::physics::atmosphere::Atmosphere;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -24,6 +25,51 @@ fn default_catalog() -> String {
     "../catalog".into()
 }
 
+fn default_missions() -> Vec<Mission> {
+    vec![Mission::Main, Mission::Reserve]
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_chunk() -> usize {
+    32
+}
+
+/// A sweep block: parameters over some aircraft, combined one way.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Aircraft ids or globs this block applies to (default: all of the run's).
+    pub aircraft: Option<Vec<String>>,
+    #[serde(default)]
+    pub mode: Combine,
+    /// Parameter path -> values; combined in name order.
+    pub parameters: BTreeMap<String, Values>,
+}
+
+/// What a run writes besides the summaries.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputsSpec {
+    /// A row per time step.
+    #[serde(default = "yes")]
+    pub traces: bool,
+    /// A row per time step and rotor group.
+    #[serde(default = "yes")]
+    pub rotors: bool,
+    /// Cases evaluated and written together: bounds memory, sets part-file size.
+    #[serde(default = "default_chunk")]
+    pub chunk_cases: usize,
+}
+
+impl Default for OutputsSpec {
+    fn default() -> Self {
+        OutputsSpec { traces: true, rotors: true, chunk_cases: default_chunk() }
+    }
+}
+
 /// `pipelines/<name>.toml`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -31,8 +77,11 @@ pub struct PipelineSpec {
     /// Folder of aircraft files, relative to the pipeline file.
     #[serde(default = "default_catalog")]
     pub catalog: String,
-    /// Aircraft ids (file stems in the catalog).
+    /// Aircraft ids (file stems in the catalog) or globs over them ("*-like").
     pub aircraft: Vec<String>,
+    /// Missions written (both are always flown: the main range keeps the reserve's energy).
+    #[serde(default = "default_missions")]
+    pub missions: Vec<Mission>,
     #[serde(default)]
     pub landing: LandingChoice,
     /// Per-aircraft landing choice, by id.
@@ -44,30 +93,33 @@ pub struct PipelineSpec {
     pub power_basis: PowerBasis,
     #[serde(default)]
     pub mission: MissionParams,
+    /// Aircraft id or glob -> parameter path -> value, applied to every case of that aircraft.
+    #[serde(default)]
+    pub overrides: BTreeMap<String, BTreeMap<String, f64>>,
+    #[serde(default)]
+    pub sweep: Vec<SweepSpec>,
+    #[serde(default)]
+    pub outputs: OutputsSpec,
 }
 
 impl PipelineSpec {
-    pub fn load(path: &Path) -> Result<Self, PipelineError> {
+    /// Parses a pipeline file's text; errors name the file and the field.
+    pub fn parse(path: &Path, text: &str) -> Result<Self, PipelineError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| PipelineError {
-            file: file.clone(),
-            field: "-".into(),
-            reason: format!("cannot read: {e}"),
-        })?;
-        let de = toml::Deserializer::parse(&text).map_err(|e| PipelineError {
-            file: file.clone(),
-            field: "-".into(),
-            reason: e.message().to_string(),
+        let de = toml::Deserializer::parse(text).map_err(|e| {
+            let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+            let msg = e.message().lines().next().unwrap_or("invalid TOML").to_string();
+            PipelineError {
+                file: file.clone(),
+                field: "-".into(),
+                reason: format!("TOML syntax error at line {}: {msg}", line.unwrap_or(0)),
+            }
         })?;
         serde_path_to_error::deserialize(de).map_err(|e| {
             let field = e.path().to_string();
             let message = e.into_inner().message().to_string();
             let (field, reason) = crate::catalog::describe_serde(&field, &message);
-            PipelineError {
-                file,
-                field,
-                reason,
-            }
+            PipelineError { file, field, reason }
         })
     }
 }

@@ -1,41 +1,17 @@
-//! Runs: a pipeline file (`file`) resolved into the list of evaluations to make (`Plan`),
-//! evaluated in parallel (rayon), collected in a fixed order. Knows no equation; writes nothing.
+//! Runs: a pipeline file (`file`) resolved into the cases to evaluate (`Plan`), evaluated in
+//! parallel (rayon) chunk by chunk, each chunk handed on in case order. Knows no equation and
+//! writes nothing: a sink receives the chunks.
 
 pub mod file;
+pub mod variants;
 
 use crate::catalog::{self, Aircraft, CatalogError};
 use crate::mission::evaluate::{evaluate, MissionResult, Settings};
-use crate::mission::plan::{Landing, MissionParams};
-use file::{LandingChoice, PipelineSpec};
+use crate::mission::plan::{Landing, Mission, MissionParams};
+use file::{LandingChoice, OutputsSpec, PipelineSpec};
 use rayon::prelude::*;
+use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
-
-/// A pipeline ready to run.
-#[derive(Debug, Clone)]
-pub struct Plan {
-    /// File stem: names the run and its output folder.
-    pub name: String,
-    pub path: PathBuf,
-    pub params: MissionParams,
-    pub settings: Settings,
-    /// Aircraft in the order the file lists them, each with the file it comes from.
-    pub aircraft: Vec<(String, PathBuf)>,
-    pub landing: LandingChoice,
-    pub landing_overrides: Vec<(String, LandingChoice)>,
-}
-
-/// The outcome for one aircraft: its missions, or why it could not fly.
-#[derive(Debug, Clone)]
-pub enum Outcome {
-    Flown {
-        aircraft: Box<Aircraft>,
-        results: Vec<MissionResult>,
-    },
-    Invalid {
-        id: String,
-        error: CatalogError,
-    },
-}
 
 /// A fatal problem with the pipeline file itself.
 #[derive(Debug, thiserror::Error)]
@@ -46,54 +22,193 @@ pub struct PipelineError {
     pub reason: String,
 }
 
+/// An aircraft of the run: its file and, if it parses, its table.
+#[derive(Debug, Clone)]
+pub struct AircraftEntry {
+    pub id: String,
+    pub path: PathBuf,
+    pub table: Result<toml::Table, CatalogError>,
+    /// SHA-256 of the file and of the airfoil table it names, hex.
+    pub sha256: String,
+}
+
+/// One case: an aircraft with its parameter values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Position in the plan (sharding and ordering use it).
+    pub index: usize,
+    /// Stable id (see `variants::case_id`).
+    pub id: String,
+    /// Index into `Plan::aircraft`.
+    pub aircraft: usize,
+    /// Assignments, overrides first then the sweep's.
+    pub params: Vec<(String, f64)>,
+}
+
+/// A pipeline ready to run.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// File stem: names the run and its output folder.
+    pub name: String,
+    pub path: PathBuf,
+    /// SHA-256 of the pipeline file, hex.
+    pub sha256: String,
+    pub params: MissionParams,
+    pub settings: Settings,
+    pub aircraft: Vec<AircraftEntry>,
+    pub missions: Vec<Mission>,
+    pub landing: LandingChoice,
+    pub landing_overrides: Vec<(String, LandingChoice)>,
+    pub outputs: OutputsSpec,
+    pub cases: Vec<Case>,
+    /// Every parameter path any case sets, sorted: the `p_*` columns of the outputs.
+    pub param_paths: Vec<String>,
+}
+
+/// What became of one case.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    Flown { aircraft: Box<Aircraft>, results: Vec<MissionResult> },
+    Invalid { error: String },
+}
+
+/// A case and its outcome, with the values of every parameter column.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    pub case: Case,
+    pub aircraft_id: String,
+    /// One per `Plan::param_paths`: the value used (None where the baseline is not one number).
+    pub param_values: Vec<Option<f64>>,
+    pub outcome: Outcome,
+}
+
+fn hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn is_glob(s: &str) -> bool {
+    s.contains(['*', '?', '['])
+}
+
+fn matches(pattern: &str, id: &str) -> bool {
+    if is_glob(pattern) {
+        glob::Pattern::new(pattern).is_ok_and(|p| p.matches(id))
+    } else {
+        pattern == id
+    }
+}
+
 impl Plan {
-    /// Reads and checks a pipeline file.
+    /// Reads and checks a pipeline file and the aircraft files it names.
     pub fn load(path: &Path) -> Result<Plan, PipelineError> {
-        let spec = PipelineSpec::load(path)?;
-        let err = |field: &str, reason: String| PipelineError {
-            file: path.display().to_string(),
-            field: field.into(),
-            reason,
-        };
-        spec.mission
-            .validate()
-            .map_err(|(f, r)| err(&format!("mission.{f}"), r))?;
+        let file = path.display().to_string();
+        let err = |field: &str, reason: String| PipelineError { file: file.clone(), field: field.into(), reason };
+        let text = std::fs::read_to_string(path).map_err(|e| err("-", format!("cannot read: {e}")))?;
+        let spec = PipelineSpec::parse(path, &text)?;
+        spec.mission.validate().map_err(|(f, r)| err(&format!("mission.{f}"), r))?;
+        if spec.outputs.chunk_cases == 0 {
+            return Err(err("outputs.chunk_cases", "must be at least 1".into()));
+        }
         let dir = path.parent().unwrap_or(Path::new("."));
         let catalog_dir = dir.join(&spec.catalog);
-        if spec.aircraft.is_empty() {
-            return Err(err("aircraft", "names no aircraft".into()));
-        }
-        let aircraft = spec
-            .aircraft
-            .iter()
-            .map(|id| (id.clone(), catalog_dir.join(format!("{id}.toml"))))
-            .collect();
-        let name = path
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("run")
-            .to_string();
-        Ok(Plan {
-            name,
+        let ids = resolve_ids(&spec.aircraft, &catalog_dir).map_err(|r| err("aircraft", r))?;
+        let aircraft: Vec<AircraftEntry> = ids.into_iter().map(|id| entry(&catalog_dir, id)).collect();
+        let mut plan = Plan {
+            name: path.file_stem().and_then(|s| s.to_str()).unwrap_or("run").to_string(),
             path: path.to_path_buf(),
+            sha256: hex(text.as_bytes()),
             params: spec.mission,
             settings: Settings {
                 atmosphere: spec.atmosphere,
                 basis: spec.power_basis,
+                keep_traces: spec.outputs.traces || spec.outputs.rotors,
             },
             aircraft,
+            missions: spec.missions.clone(),
             landing: spec.landing,
-            landing_overrides: spec.landing_overrides.into_iter().collect(),
-        })
+            landing_overrides: spec.landing_overrides.clone().into_iter().collect(),
+            outputs: spec.outputs,
+            cases: Vec::new(),
+            param_paths: Vec::new(),
+        };
+        plan.expand(&spec).map_err(|(f, r)| err(&f, r))?;
+        Ok(plan)
+    }
+
+    /// Builds the cases: per aircraft, its overrides, then each matching sweep block's
+    /// combinations (or the baseline alone when none matches).
+    fn expand(&mut self, spec: &PipelineSpec) -> Result<(), (String, String)> {
+        let mut blocks = Vec::new();
+        for (i, s) in spec.sweep.iter().enumerate() {
+            let mut params = Vec::new();
+            for (p, v) in &s.parameters {
+                params.push((p.clone(), v.expand().map_err(|r| (format!("sweep[{i}].parameters.{p}"), r))?));
+            }
+            let combos = variants::combinations(&params, s.mode).map_err(|r| (format!("sweep[{i}]"), r))?;
+            blocks.push((s.aircraft.clone(), combos));
+        }
+        let mut paths: Vec<String> = Vec::new();
+        let mut cases = Vec::new();
+        for (a, entry) in self.aircraft.iter().enumerate() {
+            let overrides: Vec<(String, f64)> = spec
+                .overrides
+                .iter()
+                .filter(|(pat, _)| matches(pat, &entry.id))
+                .flat_map(|(_, m)| m.iter().map(|(p, v)| (p.clone(), *v)))
+                .collect();
+            let mut combos: Vec<Vec<(String, f64)>> = blocks
+                .iter()
+                .filter(|(filter, _)| filter.as_ref().is_none_or(|f| f.iter().any(|p| matches(p, &entry.id))))
+                .flat_map(|(_, c)| c.iter().cloned())
+                .collect();
+            if combos.is_empty() {
+                combos.push(Vec::new());
+            }
+            let mut seen = std::collections::HashSet::new();
+            for combo in combos {
+                let params: Vec<(String, f64)> = overrides.iter().cloned().chain(combo).collect();
+                for (p, _) in &params {
+                    if !paths.contains(p) {
+                        self.check_path(entry, p)?;
+                        paths.push(p.clone());
+                    }
+                }
+                let id = variants::case_id(&entry.id, &params);
+                if seen.insert(id.clone()) {
+                    cases.push(Case { index: cases.len(), id, aircraft: a, params });
+                }
+            }
+        }
+        paths.sort();
+        self.param_paths = paths;
+        self.cases = cases;
+        Ok(())
+    }
+
+    /// A parameter path must name a field that exists (for the aircraft it is applied to).
+    fn check_path(&self, entry: &AircraftEntry, path: &str) -> Result<(), (String, String)> {
+        let field = format!("parameter {path}");
+        if variants::is_mission(path) {
+            return match variants::get_mission(&self.params, path) {
+                Some(_) => Ok(()),
+                None => Err((field, "no such mission parameter".into())),
+            };
+        }
+        let Ok(table) = &entry.table else { return Ok(()) };
+        let mut t = table.clone();
+        variants::set_aircraft(&mut t, path, 1.0).map_err(|r| (field.clone(), format!("{}: {r}", entry.id)))?;
+        if let Err(e) = catalog::from_table(&entry.path, t) {
+            if e.reason == "unknown key" || e.reason.starts_with("invalid type") {
+                return Err((field, format!("{}: {}: {}", entry.id, e.field, e.reason)));
+            }
+        }
+        Ok(())
     }
 
     /// The landings flown by one aircraft.
     pub fn landings_for(&self, aircraft: &Aircraft) -> Vec<Landing> {
-        let choice = self
-            .landing_overrides
-            .iter()
-            .find(|(id, _)| *id == aircraft.id)
-            .map_or(self.landing, |(_, c)| *c);
+        let choice =
+            self.landing_overrides.iter().find(|(p, _)| matches(p, &aircraft.id)).map_or(self.landing, |(_, c)| *c);
         match choice {
             LandingChoice::Paper => vec![aircraft.landing],
             LandingChoice::Vertical => vec![Landing::Vertical],
@@ -102,41 +217,125 @@ impl Plan {
         }
     }
 
-    /// Loads every aircraft and flies every (aircraft, landing) in parallel; order is the plan's.
-    pub fn run(&self) -> Vec<Outcome> {
-        let loaded: Vec<Result<Aircraft, (String, CatalogError)>> = self
-            .aircraft
+    /// The aircraft and mission parameters of a case, or why they are not valid.
+    pub fn resolve(&self, case: &Case) -> Result<(Aircraft, MissionParams), String> {
+        let entry = &self.aircraft[case.aircraft];
+        let mut table = entry.table.clone().map_err(|e| e.to_string())?;
+        let mut params = self.params;
+        for (p, v) in &case.params {
+            if variants::is_mission(p) {
+                params = variants::set_mission(&params, p, *v)
+                    .map_err(|r| format!("{}: {p} = {v}: {r}", self.path.display()))?;
+            } else {
+                variants::set_aircraft(&mut table, p, *v).map_err(|r| format!("{}: {p}: {r}", entry.path.display()))?;
+            }
+        }
+        let aircraft = catalog::from_table(&entry.path, table).map_err(|e| e.to_string())?;
+        Ok((aircraft, params))
+    }
+
+    /// The value of every parameter column for a case.
+    pub fn param_values(&self, case: &Case) -> Vec<Option<f64>> {
+        let entry = &self.aircraft[case.aircraft];
+        self.param_paths
             .iter()
-            .map(|(id, path)| catalog::load(path).map_err(|e| (id.clone(), e)))
-            .collect();
-        let jobs: Vec<(usize, Landing)> = loaded
-            .iter()
-            .enumerate()
-            .filter_map(|(i, a)| a.as_ref().ok().map(|a| (i, a)))
-            .flat_map(|(i, a)| self.landings_for(a).into_iter().map(move |l| (i, l)))
-            .collect();
-        let flown: Vec<(usize, [MissionResult; 2])> = jobs
-            .par_iter()
-            .map(|&(i, landing)| {
-                let a = loaded[i].as_ref().expect("only loaded aircraft are flown");
-                let (main, reserve) = evaluate(a, &self.params, landing, self.settings);
-                (i, [main, reserve])
-            })
-            .collect();
-        loaded
-            .into_iter()
-            .enumerate()
-            .map(|(i, a)| match a {
-                Ok(aircraft) => Outcome::Flown {
-                    aircraft: Box::new(aircraft),
-                    results: flown
-                        .iter()
-                        .filter(|(j, _)| *j == i)
-                        .flat_map(|(_, r)| r.iter().cloned())
-                        .collect(),
-                },
-                Err((id, error)) => Outcome::Invalid { id, error },
+            .map(|p| {
+                if let Some((_, v)) = case.params.iter().rev().find(|(q, _)| q == p) {
+                    Some(*v)
+                } else if variants::is_mission(p) {
+                    variants::get_mission(&self.params, p)
+                } else {
+                    entry.table.as_ref().ok().and_then(|t| variants::get_aircraft(t, p))
+                }
             })
             .collect()
     }
+
+    /// Flies one case: every landing it takes, main and reserve.
+    pub fn evaluate_case(&self, case: &Case) -> CaseResult {
+        let outcome = match self.resolve(case) {
+            Err(error) => Outcome::Invalid { error },
+            Ok((aircraft, params)) => {
+                let results = self
+                    .landings_for(&aircraft)
+                    .par_iter()
+                    .map(|&landing| evaluate(&aircraft, &params, landing, self.settings))
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .flat_map(|(m, r)| [m, r])
+                    .filter(|r| self.missions.contains(&r.mission))
+                    .collect();
+                Outcome::Flown { aircraft: Box::new(aircraft), results }
+            }
+        };
+        CaseResult {
+            case: case.clone(),
+            aircraft_id: self.aircraft[case.aircraft].id.clone(),
+            param_values: self.param_values(case),
+            outcome,
+        }
+    }
+
+    /// The cases of shard `k` of `n` (1-based): every n-th case, starting at the k-th.
+    pub fn shard(&self, k: usize, n: usize) -> Vec<&Case> {
+        self.cases.iter().filter(|c| c.index % n == k - 1).collect()
+    }
+
+    /// Evaluates `cases` in chunks of `outputs.chunk_cases`, in parallel within a chunk; hands
+    /// each chunk, in case order, to `sink` before the next is started on. Results do not depend
+    /// on the thread count: each case is computed the same way whoever computes it.
+    pub fn run<E>(&self, cases: &[&Case], mut sink: impl FnMut(Vec<CaseResult>) -> Result<(), E>) -> Result<(), E> {
+        for chunk in cases.chunks(self.outputs.chunk_cases) {
+            let results: Vec<CaseResult> = chunk.par_iter().map(|c| self.evaluate_case(c)).collect();
+            sink(results)?;
+        }
+        Ok(())
+    }
+
+    /// SHA-256 of each aircraft file (and its airfoil table), as `id=hex` pairs.
+    pub fn catalog_hashes(&self) -> String {
+        self.aircraft.iter().map(|a| format!("{}={}", a.id, a.sha256)).collect::<Vec<_>>().join(",")
+    }
+}
+
+/// Ids from a list of ids and globs, in list order, globs expanded in name order, no repeats.
+fn resolve_ids(entries: &[String], catalog_dir: &Path) -> Result<Vec<String>, String> {
+    if entries.is_empty() {
+        return Err("names no aircraft".into());
+    }
+    let mut ids: Vec<String> = Vec::new();
+    for e in entries {
+        if is_glob(e) {
+            glob::Pattern::new(e).map_err(|x| format!("bad glob {e:?}: {x}"))?;
+            let files =
+                catalog::files_in(catalog_dir).map_err(|x| format!("{}: cannot list: {x}", catalog_dir.display()))?;
+            let found: Vec<String> = files
+                .iter()
+                .filter_map(|f| f.file_stem().and_then(|s| s.to_str()).map(str::to_string))
+                .filter(|id| matches(e, id))
+                .collect();
+            if found.is_empty() {
+                return Err(format!("glob {e:?} matches no file in {}", catalog_dir.display()));
+            }
+            ids.extend(found.into_iter().filter(|id| !entries.contains(id)));
+        } else {
+            ids.push(e.clone());
+        }
+    }
+    let mut seen = std::collections::HashSet::new();
+    ids.retain(|id| seen.insert(id.clone()));
+    Ok(ids)
+}
+
+fn entry(catalog_dir: &Path, id: String) -> AircraftEntry {
+    let path = catalog_dir.join(format!("{id}.toml"));
+    let bytes = std::fs::read(&path).unwrap_or_default();
+    let table = catalog::load_table(&path);
+    let airfoil = table
+        .as_ref()
+        .ok()
+        .and_then(|t| t.get("wing")?.get("airfoil")?.as_str().map(str::to_string))
+        .and_then(|a| std::fs::read(catalog_dir.join(a)).ok())
+        .unwrap_or_default();
+    AircraftEntry { id, sha256: hex(&[bytes, airfoil].concat()), path, table }
 }

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Submits the sharded run: an array of N shard tasks, then the aggregation once all succeed.
+#   pipelines/slurm/submit.sh N [--wait]
+# Run from the project folder on shared storage; EVTOL, PIPELINE and OUT as in shard.sbatch.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+N=${1:?usage: submit.sh N [--wait]}
+WAIT=${2:-}
+export SHARDS=$N
+array=$(sbatch --parsable --export=ALL --array=1-"$N" "$here/shard.sbatch")
+echo "shards: job $array (array 1-$N)"
+if [ "$WAIT" = "--wait" ]; then
+  sbatch --parsable --wait --export=ALL --dependency=afterok:"${array%%;*}" "$here/aggregate.sbatch"
+else
+  sbatch --parsable --export=ALL --dependency=afterok:"${array%%;*}" "$here/aggregate.sbatch"
+fi

@@ -1,0 +1,282 @@
+//! Part files: each chunk of cases becomes, per aircraft, one Parquet file per output kind under
+//! `<kind>/aircraft=<id>/part-<K>of<N>-<chunk>.parquet` (hive layout; the aircraft lives in the
+//! folder name). Long and tidy: one row per summary, segment, time step, or step x rotor group.
+
+use super::columns::Columns;
+use crate::mission::evaluate::MissionResult;
+use crate::mission::fly::flag;
+use crate::mission::plan::SegmentKind;
+use crate::pipeline::{CaseResult, Outcome, Plan};
+use std::path::{Path, PathBuf};
+
+/// The output kinds written as parts.
+pub const KINDS: [&str; 4] = ["summary", "segments", "traces", "rotors"];
+
+/// Writes the parts of one shard.
+pub struct PartWriter<'a> {
+    pub dir: PathBuf,
+    pub plan: &'a Plan,
+    pub shard: (usize, usize),
+    pub metadata: Vec<(String, String)>,
+    chunk: usize,
+    /// Files written, relative to `dir`.
+    pub written: Vec<String>,
+}
+
+/// Rows of one chunk for one aircraft, column by column.
+struct Builder<'a> {
+    plan: &'a Plan,
+    results: Vec<&'a CaseResult>,
+}
+
+impl<'a> PartWriter<'a> {
+    pub fn new(dir: &Path, plan: &'a Plan, shard: (usize, usize), metadata: Vec<(String, String)>) -> Self {
+        PartWriter { dir: dir.to_path_buf(), plan, shard, metadata, chunk: 0, written: Vec::new() }
+    }
+
+    /// Writes one chunk (cases in plan order).
+    pub fn write_chunk(&mut self, results: &[CaseResult]) -> std::io::Result<()> {
+        let mut ids: Vec<&str> = results.iter().map(|r| r.aircraft_id.as_str()).collect();
+        ids.dedup();
+        let mut unique = Vec::new();
+        for id in ids {
+            if !unique.contains(&id) {
+                unique.push(id);
+            }
+        }
+        for id in unique {
+            let b = Builder { plan: self.plan, results: results.iter().filter(|r| r.aircraft_id == id).collect() };
+            let name = format!("part-{}of{}-{:05}.parquet", self.shard.0, self.shard.1, self.chunk);
+            let mut kinds: Vec<(&str, Columns)> = vec![("summary", b.summary()), ("segments", b.segments())];
+            if self.plan.outputs.traces {
+                kinds.push(("traces", b.traces()));
+            }
+            if self.plan.outputs.rotors {
+                kinds.push(("rotors", b.rotors()));
+            }
+            for (kind, cols) in kinds {
+                let rel = format!("{kind}/aircraft={id}/{name}");
+                cols.write(&self.dir.join(&rel), &self.metadata)?;
+                self.written.push(rel);
+            }
+        }
+        self.chunk += 1;
+        Ok(())
+    }
+}
+
+/// The flown missions of the chunk: (case result, mission result).
+fn missions<'a>(results: &[&'a CaseResult]) -> impl Iterator<Item = (&'a CaseResult, &'a MissionResult)> + 'a {
+    let owned: Vec<&'a CaseResult> = results.to_vec();
+    owned.into_iter().flat_map(|r| match &r.outcome {
+        Outcome::Flown { results, .. } => results.iter().map(move |m| (r, m)).collect::<Vec<_>>(),
+        Outcome::Invalid { .. } => Vec::new(),
+    })
+}
+
+impl Builder<'_> {
+    fn params(&self, c: &mut Columns, rows: &[(usize, &CaseResult)]) {
+        for (j, path) in self.plan.param_paths.iter().enumerate() {
+            let name = crate::pipeline::variants::column_name(path);
+            c.float(&name, "", rows.iter().map(|(_, r)| r.param_values[j]));
+        }
+    }
+
+    fn summary(&self) -> Columns {
+        // One row per flown mission; an invalid case is one row per written mission, landing null.
+        struct Row<'a> {
+            r: &'a CaseResult,
+            m: Option<&'a MissionResult>,
+            mission: &'static str,
+        }
+        let mut rows = Vec::new();
+        for r in &self.results {
+            match &r.outcome {
+                Outcome::Flown { results, .. } => {
+                    rows.extend(results.iter().map(|m| Row { r, m: Some(m), mission: m.mission.name() }))
+                }
+                Outcome::Invalid { .. } => {
+                    rows.extend(self.plan.missions.iter().map(|m| Row { r, m: None, mission: m.name() }))
+                }
+            }
+        }
+        let f = |get: &dyn Fn(&MissionResult) -> f64| rows.iter().map(|row| row.m.map(get)).collect::<Vec<_>>();
+        let mut c = Columns::new();
+        c.text("case", rows.iter().map(|x| Some(x.r.case.id.as_str())))
+            .uint("case_index", rows.iter().map(|x| Some(x.r.case.index as u32)))
+            .text("mission", rows.iter().map(|x| Some(x.mission)))
+            .text("landing", rows.iter().map(|x| x.m.map(|m| m.landing.name())));
+        let idx: Vec<(usize, &CaseResult)> = rows.iter().enumerate().map(|(i, x)| (i, x.r)).collect();
+        self.params(&mut c, &idx);
+        c.float("hover_power_kw", "kW", f(&|m| m.drawn(m.hover_rotor_power) / 1e3))
+            .float("cruise_power_kw", "kW", f(&|m| m.drawn(m.cruise_rotor_power) / 1e3))
+            .float("peak_power_kw", "kW", f(&|m| m.peak_power() / 1e3))
+            .float("total_energy_kwh", "kWh", f(&|m| m.total_energy / 3.6e6))
+            .float("noncruise_energy_kwh", "kWh", f(&|m| m.noncruise_energy / 3.6e6))
+            .float(
+                "cruise_energy_share",
+                "1",
+                f(&|m| if m.total_energy > 0.0 { m.cruise_energy() / m.total_energy } else { 0.0 }),
+            )
+            .float("range_km", "km", f(&|m| m.range / 1e3))
+            .float(
+                "range_with_reserve_km",
+                "km",
+                rows.iter().map(|x| x.m.and_then(|m| m.range_with_reserve).map(|v| v / 1e3)),
+            )
+            .float("hover_rotor_power_kw", "kW", f(&|m| m.hover_rotor_power / 1e3))
+            .float("cruise_rotor_power_kw", "kW", f(&|m| m.cruise_rotor_power / 1e3))
+            .text("status", rows.iter().map(|x| Some(x.m.map_or("failed", |m| m.status.name()))))
+            .text(
+                "reason",
+                rows.iter().map(|x| {
+                    Some(match (&x.r.outcome, x.m) {
+                        (Outcome::Invalid { error }, _) => error.clone(),
+                        (_, Some(m)) => m.reason.clone(),
+                        _ => String::new(),
+                    })
+                }),
+            );
+        c
+    }
+
+    fn segments(&self) -> Columns {
+        let rows: Vec<(&CaseResult, &MissionResult, usize)> =
+            missions(&self.results).flat_map(|(r, m)| (0..m.segments.len()).map(move |k| (r, m, k))).collect();
+        let mut c = Columns::new();
+        c.text("case", rows.iter().map(|x| Some(x.0.case.id.as_str())))
+            .uint("case_index", rows.iter().map(|x| Some(x.0.case.index as u32)))
+            .text("mission", rows.iter().map(|x| Some(x.1.mission.name())))
+            .text("landing", rows.iter().map(|x| Some(x.1.landing.name())))
+            .text("segment", rows.iter().map(|x| Some(x.1.segments[x.2].kind.name())))
+            .uint("segment_index", rows.iter().map(|x| Some(x.2 as u32)));
+        let idx: Vec<(usize, &CaseResult)> = rows.iter().enumerate().map(|(i, x)| (i, x.0)).collect();
+        self.params(&mut c, &idx);
+        let seg = |get: &dyn Fn(&MissionResult, usize) -> f64| {
+            rows.iter().map(|&(_, m, k)| Some(get(m, k))).collect::<Vec<_>>()
+        };
+        c.float("duration_s", "s", seg(&|m, k| m.segments[k].duration))
+            .float("energy_kwh", "kWh", seg(&|m, k| m.drawn(m.segments[k].energy) / 3.6e6))
+            .float("peak_power_kw", "kW", seg(&|m, k| m.drawn(m.segments[k].peak_power) / 1e3))
+            .float("mean_power_kw", "kW", seg(&|m, k| m.drawn(m.segments[k].mean_power()) / 1e3))
+            .float("distance_m", "m", seg(&|m, k| m.segments[k].distance))
+            .text("flags", rows.iter().map(|&(_, m, k)| Some(flag::names(m.segments[k].flags).join("+"))));
+        c
+    }
+
+    /// Step rows: (case, mission, segment index, step index, mission time, mission x).
+    fn steps(&self) -> Vec<Step<'_>> {
+        let mut out = Vec::new();
+        for (r, m) in missions(&self.results) {
+            let (mut t0, mut x0) = (0.0, 0.0);
+            for (k, s) in m.segments.iter().enumerate() {
+                let tr = &s.trace;
+                if s.kind == SegmentKind::Cruise {
+                    // Steady: its one step stands at both ends of the segment.
+                    out.push(Step { r, m, k, i: 0, t: t0, x: x0 });
+                    out.push(Step { r, m, k, i: 0, t: t0 + s.duration, x: x0 + s.distance });
+                } else {
+                    out.extend((0..tr.len()).map(|i| Step { r, m, k, i, t: t0 + tr.t[i], x: x0 + tr.x[i] }));
+                }
+                t0 += s.duration;
+                x0 += s.distance;
+            }
+        }
+        out
+    }
+
+    fn traces(&self) -> Columns {
+        let steps = self.steps();
+        let v = |get: &dyn Fn(&Step) -> f64| steps.iter().map(|s| Some(get(s))).collect::<Vec<_>>();
+        let mut c = Columns::new();
+        keys(&mut c, &steps);
+        c.float("x_m", "m", v(&|s| s.x))
+            .float("h_m", "m", v(&|s| tr(s).h[s.i]))
+            .float("vx_mps", "m/s", v(&|s| tr(s).vx[s.i]))
+            .float("vz_mps", "m/s", v(&|s| tr(s).vz[s.i]))
+            .float("ax_mps2", "m/s^2", v(&|s| tr(s).ax[s.i]))
+            .float("az_mps2", "m/s^2", v(&|s| tr(s).az[s.i]))
+            .float("pitch_deg", "deg", v(&|s| tr(s).pitch[s.i].to_degrees()))
+            .float("gamma_deg", "deg", v(&|s| tr(s).gamma[s.i].to_degrees()))
+            .float("alpha_deg", "deg", v(&|s| tr(s).alpha[s.i].to_degrees()))
+            .float("cl", "1", v(&|s| tr(s).cl[s.i]))
+            .float("cd", "1", v(&|s| tr(s).cd[s.i]))
+            .float("lift_n", "N", v(&|s| tr(s).lift[s.i]))
+            .float("drag_n", "N", v(&|s| tr(s).drag[s.i]))
+            .float("lift_ratio", "1", v(&|s| tr(s).lift[s.i] / (s.r_mass() * crate::physics::G)))
+            .float("power_kw", "kW", v(&|s| s.m.drawn(tr(s).power[s.i]) / 1e3))
+            .float("rotor_power_kw", "kW", v(&|s| tr(s).power[s.i] / 1e3))
+            .float("imbalance_n", "N", v(&|s| tr(s).imbalance[s.i]))
+            .uint("flags", steps.iter().map(|s| Some(tr(s).flags[s.i])));
+        c
+    }
+
+    fn rotors(&self) -> Columns {
+        let steps = self.steps();
+        let rows: Vec<(&Step, usize)> =
+            steps.iter().flat_map(|s| (0..s.m.segments[s.k].trace.groups.len()).map(move |g| (s, g))).collect();
+        let grp = |get: &dyn Fn(&crate::mission::fly::GroupTrace, usize) -> f64| {
+            rows.iter().map(|(s, g)| Some(get(&s.m.segments[s.k].trace.groups[*g], s.i))).collect::<Vec<_>>()
+        };
+        let step_rows: Vec<Step> = rows.iter().map(|(s, _)| (*s).clone()).collect();
+        let mut c = Columns::new();
+        keys(&mut c, &step_rows);
+        c.text("group", rows.iter().map(|(s, g)| Some(s.aircraft().groups[*g].name.as_str())))
+            .text("role", rows.iter().map(|(s, g)| Some(role(s.aircraft().groups[*g].role))))
+            .uint("count", rows.iter().map(|(s, g)| Some(s.aircraft().groups[*g].count as u32)))
+            .float("thrust_n", "N", grp(&|t, i| t.thrust[i]))
+            .float("thrust_x_n", "N", grp(&|t, i| t.thrust_x[i]))
+            .float("thrust_z_n", "N", grp(&|t, i| t.thrust_z[i]))
+            .float("shaft_deg", "deg", grp(&|t, i| t.shaft[i].to_degrees()))
+            .float("power_kw", "kW", grp(&|t, i| t.total[i] / 1e3))
+            .float("induced_kw", "kW", grp(&|t, i| t.induced[i] / 1e3))
+            .float("profile_kw", "kW", grp(&|t, i| t.profile[i] / 1e3))
+            .float("motion_kw", "kW", grp(&|t, i| t.motion[i] / 1e3));
+        c
+    }
+}
+
+fn role(r: crate::physics::trim::Role) -> &'static str {
+    match r {
+        crate::physics::trim::Role::Lift => "lift",
+        crate::physics::trim::Role::Pusher => "pusher",
+        crate::physics::trim::Role::Tilt => "tilt",
+    }
+}
+
+/// The trace a step row reads from.
+fn tr<'a>(s: &Step<'a>) -> &'a crate::mission::fly::Trace {
+    &s.m.segments[s.k].trace
+}
+
+#[derive(Clone)]
+struct Step<'a> {
+    r: &'a CaseResult,
+    m: &'a MissionResult,
+    k: usize,
+    i: usize,
+    t: f64,
+    x: f64,
+}
+
+impl Step<'_> {
+    fn aircraft(&self) -> &crate::catalog::Aircraft {
+        match &self.r.outcome {
+            Outcome::Flown { aircraft, .. } => aircraft,
+            Outcome::Invalid { .. } => unreachable!("steps exist only for flown cases"),
+        }
+    }
+
+    fn r_mass(&self) -> f64 {
+        self.aircraft().mass
+    }
+}
+
+/// The key columns of step rows: case, mission, landing, segment, mission time.
+fn keys(c: &mut Columns, steps: &[Step]) {
+    c.text("case", steps.iter().map(|s| Some(s.r.case.id.as_str())))
+        .text("mission", steps.iter().map(|s| Some(s.m.mission.name())))
+        .text("landing", steps.iter().map(|s| Some(s.m.landing.name())))
+        .text("segment", steps.iter().map(|s| Some(s.m.segments[s.k].kind.name())))
+        .float("t_s", "s", steps.iter().map(|s| Some(s.t)));
+}

@@ -1,0 +1,285 @@
+//! Variants: overrides and sweeps over any numeric field of an aircraft file or of the mission
+//! parameters, expanded into cases. A parameter is a dotted path: `mass_kg`, `wing.area_m2`,
+//! `rotors.<group>.diameter_m` (or `rotors.*.tip_speed_mps` for every group), `mission.<field>`
+//! (`mission.climb.a_speed_s`). Pure: tables in, tables out; no file is read here.
+
+use crate::mission::plan::MissionParams;
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+
+/// Values of one swept parameter, as the pipeline file writes them.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Values {
+    List(Vec<f64>),
+    Range(Range),
+}
+
+/// `{ from, to, step }` (inclusive of `to` when a step lands on it) or `{ from, to, count }`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Range {
+    pub from: f64,
+    pub to: f64,
+    pub step: Option<f64>,
+    pub count: Option<usize>,
+}
+
+/// How a sweep block combines its parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Combine {
+    /// Every combination (cartesian product), the first parameter varying slowest.
+    #[default]
+    Cartesian,
+    /// The i-th value of every parameter together; all lists the same length.
+    Zip,
+}
+
+impl Values {
+    /// The values, or why they cannot be had.
+    pub fn expand(&self) -> Result<Vec<f64>, String> {
+        let v = match self {
+            Values::List(v) => v.clone(),
+            Values::Range(r) => match (r.step, r.count) {
+                (Some(step), None) => {
+                    if !(step.is_finite() && step != 0.0 && (r.to - r.from) / step >= 0.0) {
+                        return Err(format!("step {step} does not lead from {} to {}", r.from, r.to));
+                    }
+                    let n = ((r.to - r.from) / step * (1.0 + 1e-12) + 1e-9).floor() as usize;
+                    if n > 1_000_000 {
+                        return Err(format!("{} values: too many", n + 1));
+                    }
+                    (0..=n).map(|i| r.from + step * i as f64).collect()
+                }
+                (None, Some(count)) => match count {
+                    0 => return Err("count must be at least 1".into()),
+                    1 => vec![r.from],
+                    _ => (0..count).map(|i| r.from + (r.to - r.from) * i as f64 / (count - 1) as f64).collect(),
+                },
+                _ => return Err("a range needs exactly one of step and count".into()),
+            },
+        };
+        if v.is_empty() {
+            return Err("no values".into());
+        }
+        if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+            return Err(format!("value {bad} is not finite"));
+        }
+        Ok(v)
+    }
+}
+
+/// The parameter combinations of one sweep block: a list of assignments.
+pub fn combinations(params: &[(String, Vec<f64>)], combine: Combine) -> Result<Vec<Vec<(String, f64)>>, String> {
+    if params.is_empty() {
+        return Ok(vec![Vec::new()]);
+    }
+    match combine {
+        Combine::Zip => {
+            let n = params[0].1.len();
+            if let Some((name, v)) = params.iter().find(|(_, v)| v.len() != n) {
+                return Err(format!("zip needs equal lengths: {} has {}, {} has {n}", name, v.len(), params[0].0));
+            }
+            Ok((0..n).map(|i| params.iter().map(|(p, v)| (p.clone(), v[i])).collect()).collect())
+        }
+        Combine::Cartesian => {
+            let mut out: Vec<Vec<(String, f64)>> = vec![Vec::new()];
+            for (p, values) in params {
+                out = out
+                    .into_iter()
+                    .flat_map(|prefix| values.iter().map(move |&x| [prefix.clone(), vec![(p.clone(), x)]].concat()))
+                    .collect();
+            }
+            Ok(out)
+        }
+    }
+}
+
+/// A stable case id: the first 12 hex digits of SHA-256 over the aircraft id and its parameter
+/// assignments sorted by path (values in Rust's shortest round-trip form).
+pub fn case_id(aircraft: &str, params: &[(String, f64)]) -> String {
+    let mut sorted: Vec<&(String, f64)> = params.iter().collect();
+    sorted.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut h = Sha256::new();
+    h.update(aircraft.as_bytes());
+    for (p, v) in sorted {
+        h.update(b"\0");
+        h.update(p.as_bytes());
+        h.update(b"=");
+        h.update(format!("{v:?}").as_bytes());
+    }
+    h.finalize()[..6].iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Column name of a parameter in the outputs: `p_` and the path with non-alphanumerics as `_`.
+pub fn column_name(path: &str) -> String {
+    let body: String =
+        path.replace('*', "all").chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
+    format!("p_{body}")
+}
+
+/// Whether a path addresses the mission parameters rather than the aircraft file.
+pub fn is_mission(path: &str) -> bool {
+    path.starts_with("mission.")
+}
+
+/// Sets a numeric value at `path` in an aircraft table. Integer fields take integral values only.
+pub fn set_aircraft(table: &mut toml::Table, path: &str, value: f64) -> Result<(), String> {
+    let parts: Vec<&str> = path.split('.').collect();
+    if parts.len() >= 3 && parts[0] == "rotors" {
+        let rotors = table.get_mut("rotors").and_then(|r| r.as_array_mut()).ok_or("the file has no [[rotors]]")?;
+        let mut hit = false;
+        for r in rotors.iter_mut() {
+            let t = r.as_table_mut().ok_or("a [[rotors]] entry is not a table")?;
+            let name = t.get("name").and_then(|n| n.as_str()).unwrap_or("");
+            if parts[1] == "*" || parts[1] == name {
+                set_in(t, &parts[2..], value)?;
+                hit = true;
+            }
+        }
+        return if hit { Ok(()) } else { Err(format!("no rotor group named {:?}", parts[1])) };
+    }
+    set_in(table, &parts, value)
+}
+
+fn set_in(table: &mut toml::Table, parts: &[&str], value: f64) -> Result<(), String> {
+    let (last, head) = parts.split_last().ok_or("empty path")?;
+    let mut t = table;
+    for p in head {
+        t = t.get_mut(*p).and_then(|v| v.as_table_mut()).ok_or_else(|| format!("no table {p:?}"))?;
+    }
+    let new = match t.get(*last) {
+        Some(toml::Value::Integer(_)) => {
+            if value.fract() != 0.0 || value.abs() > 9.0e15 {
+                return Err(format!("{last} takes an integer, got {value}"));
+            }
+            toml::Value::Integer(value as i64)
+        }
+        Some(toml::Value::Float(_)) | None => toml::Value::Float(value),
+        Some(other) => return Err(format!("{last} is a {}, not a number", other.type_str())),
+    };
+    t.insert(last.to_string(), new);
+    Ok(())
+}
+
+/// The numeric value at `path` in an aircraft table (None if absent or not one number).
+pub fn get_aircraft(table: &toml::Table, path: &str) -> Option<f64> {
+    let parts: Vec<&str> = path.split('.').collect();
+    let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    if parts.len() >= 3 && parts[0] == "rotors" {
+        let values: Vec<f64> = table
+            .get("rotors")?
+            .as_array()?
+            .iter()
+            .filter_map(|r| r.as_table())
+            .filter(|t| parts[1] == "*" || t.get("name").and_then(|n| n.as_str()) == Some(parts[1]))
+            .filter_map(|t| lookup(t, &parts[2..]).and_then(num))
+            .collect();
+        let first = *values.first()?;
+        return values.iter().all(|&v| v == first).then_some(first);
+    }
+    lookup(table, &parts).and_then(num)
+}
+
+fn lookup<'a>(table: &'a toml::Table, parts: &[&str]) -> Option<&'a toml::Value> {
+    let (last, head) = parts.split_last()?;
+    let mut t = table;
+    for p in head {
+        t = t.get(*p)?.as_table()?;
+    }
+    t.get(*last)
+}
+
+/// Mission parameters with `mission.<path>` set, checked.
+pub fn set_mission(params: &MissionParams, path: &str, value: f64) -> Result<MissionParams, String> {
+    let mut table = toml::Table::try_from(params).map_err(|e| e.to_string())?;
+    let rest = path.strip_prefix("mission.").ok_or("not a mission path")?;
+    let parts: Vec<&str> = rest.split('.').collect();
+    if lookup(&table, &parts).is_none() {
+        return Err(format!("no mission parameter {rest:?}"));
+    }
+    set_in(&mut table, &parts, value)?;
+    let p: MissionParams =
+        toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| e.message().to_string())?;
+    p.validate().map_err(|(f, r)| format!("mission.{f}: {r}"))?;
+    Ok(p)
+}
+
+/// The value of `mission.<path>` in mission parameters.
+pub fn get_mission(params: &MissionParams, path: &str) -> Option<f64> {
+    let table = toml::Table::try_from(params).ok()?;
+    let parts: Vec<&str> = path.strip_prefix("mission.")?.split('.').collect();
+    lookup(&table, &parts).and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_include_their_end() {
+        let r = Values::Range(Range { from: 2800.0, to: 3400.0, step: Some(100.0), count: None });
+        assert_eq!(r.expand().unwrap().len(), 7);
+        let r = Values::Range(Range { from: 0.1, to: 0.3, step: Some(0.1), count: None });
+        assert_eq!(r.expand().unwrap().len(), 3, "floating steps still land on the end");
+        let c = Values::Range(Range { from: 60.0, to: 80.0, step: None, count: Some(5) });
+        assert_eq!(c.expand().unwrap(), vec![60.0, 65.0, 70.0, 75.0, 80.0]);
+        assert!(Values::Range(Range { from: 1.0, to: 0.0, step: Some(1.0), count: None }).expand().is_err());
+    }
+
+    #[test]
+    fn cartesian_and_zip() {
+        let p = vec![("a".to_string(), vec![1.0, 2.0]), ("b".to_string(), vec![10.0, 20.0, 30.0])];
+        let c = combinations(&p, Combine::Cartesian).unwrap();
+        assert_eq!(c.len(), 6);
+        assert_eq!(c[1], vec![("a".into(), 1.0), ("b".into(), 20.0)]);
+        assert!(combinations(&p, Combine::Zip).is_err());
+        let z = combinations(&p[..1], Combine::Zip).unwrap();
+        assert_eq!(z.len(), 2);
+    }
+
+    #[test]
+    fn case_ids_are_stable_and_order_free() {
+        let a = case_id("s4-like", &[("mass_kg".into(), 2900.0), ("x".into(), 1.0)]);
+        let b = case_id("s4-like", &[("x".into(), 1.0), ("mass_kg".into(), 2900.0)]);
+        assert_eq!(a, b);
+        assert_eq!(a.len(), 12);
+        assert_ne!(a, case_id("s4-like", &[("mass_kg".into(), 2901.0), ("x".into(), 1.0)]));
+    }
+
+    #[test]
+    fn paths_reach_rotor_groups_and_keep_integers() {
+        let mut t: toml::Table = toml::from_str(
+            "mass_kg = 3175\n[wing]\narea_m2 = 20.0\n[[rotors]]\nname = \"a\"\ncount = 2\ndiameter_m = 3.0\n[[rotors]]\nname = \"b\"\ncount = 4\ndiameter_m = 3.0\n",
+        )
+        .unwrap();
+        set_aircraft(&mut t, "rotors.*.diameter_m", 3.5).unwrap();
+        assert_eq!(get_aircraft(&t, "rotors.*.diameter_m"), Some(3.5));
+        set_aircraft(&mut t, "rotors.b.count", 6.0).unwrap();
+        assert!(set_aircraft(&mut t, "rotors.b.count", 6.5).is_err());
+        assert!(set_aircraft(&mut t, "rotors.c.count", 6.0).is_err());
+        assert_eq!(get_aircraft(&t, "rotors.*.count"), None, "groups differ");
+        set_aircraft(&mut t, "mass_kg", 2900.0).unwrap();
+        assert_eq!(t["mass_kg"].as_integer(), Some(2900));
+        set_aircraft(&mut t, "wing.area_m2", 22.0).unwrap();
+        assert_eq!(get_aircraft(&t, "wing.area_m2"), Some(22.0));
+    }
+
+    #[test]
+    fn mission_paths_are_checked() {
+        let p = MissionParams::default();
+        let q = set_mission(&p, "mission.climb.a_speed_s", 80.0).unwrap();
+        assert_eq!(q.climb.a_speed_s, 80.0);
+        assert_eq!(get_mission(&q, "mission.cruise_speed_mps"), Some(70.0));
+        assert!(set_mission(&p, "mission.nope", 1.0).is_err());
+        assert!(set_mission(&p, "mission.dt_s", -1.0).unwrap_err().contains("dt_s"));
+    }
+
+    #[test]
+    fn column_names_are_sql_friendly() {
+        assert_eq!(column_name("mass_kg"), "p_mass_kg");
+        assert_eq!(column_name("rotors.*.tip_speed_mps"), "p_rotors_all_tip_speed_mps");
+        assert_eq!(column_name("mission.climb.a_speed_s"), "p_mission_climb_a_speed_s");
+    }
+}
