@@ -158,7 +158,8 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
     let meta = manifest(Vec::new(), 0, 0).metadata("");
 
     let mut progress = Progress::new(cases.len(), opts.quiet, opts.verbose);
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<CaseResult>>(1);
+    // Rendezvous: one chunk is written while the next is computed; no more are held.
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<CaseResult>>(0);
     let writer_dir = dir.clone();
     let result = std::thread::scope(|s| {
         let writer = s.spawn(move || -> Result<Vec<String>, String> {

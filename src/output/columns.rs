@@ -1,12 +1,13 @@
 //! A batch of named, unit-tagged columns written as one zstd Parquet file, atomically: the file
 //! is written under a temporary name in the same folder and renamed into place when complete.
 
-use arrow::array::{ArrayRef, Float64Array, StringArray, UInt32Array};
+use arrow::array::{ArrayRef, Float32Array, Float64Array, StringArray, UInt32Array};
 use arrow::datatypes::{DataType, Field, Schema};
 use arrow::record_batch::RecordBatch;
 use parquet::arrow::ArrowWriter;
-use parquet::basic::{Compression, ZstdLevel};
+use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::file::properties::WriterProperties;
+use parquet::schema::types::ColumnPath;
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -42,6 +43,14 @@ impl Columns {
         self
     }
 
+    /// A float column without nulls, stored as 32-bit floats (7 significant digits): for the
+    /// per-step tables, where it halves the volume and no plot or sum needs more.
+    pub fn dense(&mut self, name: &str, unit: &str, values: Vec<f64>) -> &mut Self {
+        let array: Float32Array = values.into_iter().map(|v| v as f32).collect();
+        self.push(name, unit, DataType::Float32, true, Arc::new(array));
+        self
+    }
+
     /// A float column with its unit ("" for dimensionless).
     pub fn float(&mut self, name: &str, unit: &str, values: impl IntoIterator<Item = Option<f64>>) -> &mut Self {
         let array: Float64Array = values.into_iter().collect();
@@ -69,13 +78,34 @@ impl Columns {
         RecordBatch::try_new(Arc::new(schema), self.arrays.clone())
     }
 
-    /// Writes the batch to `path` atomically.
+    /// Writer settings: zstd; dictionaries for text columns only (keys repeat, floats do not);
+    /// floats byte-stream-split, which lets zstd see the slowly varying exponent bytes together.
+    fn properties(&self, level: i32) -> std::io::Result<WriterProperties> {
+        let mut b = WriterProperties::builder()
+            .set_compression(Compression::ZSTD(ZstdLevel::try_new(level).map_err(std::io::Error::other)?))
+            .set_dictionary_enabled(false)
+            .set_max_row_group_row_count(Some(256 * 1024));
+        for f in &self.fields {
+            let path = ColumnPath::from(f.name().as_str());
+            match f.data_type() {
+                DataType::Utf8 => b = b.set_column_dictionary_enabled(path, true),
+                DataType::Float64 | DataType::Float32 => b = b.set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT),
+                _ => {}
+            }
+        }
+        Ok(b.build())
+    }
+
+    /// Writes the batch to `path` atomically, zstd level 3.
     pub fn write(&self, path: &Path, metadata: &[(String, String)]) -> std::io::Result<()> {
+        self.write_with(path, metadata, 3)
+    }
+
+    /// Writes the batch to `path` atomically at a zstd level (1 is fastest).
+    pub fn write_with(&self, path: &Path, metadata: &[(String, String)], level: i32) -> std::io::Result<()> {
         let batch = self.batch(metadata).map_err(std::io::Error::other)?;
+        let props = self.properties(level)?;
         write_atomically(path, |file| {
-            let props = WriterProperties::builder()
-                .set_compression(Compression::ZSTD(ZstdLevel::try_new(3).map_err(std::io::Error::other)?))
-                .build();
             let mut writer = ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(std::io::Error::other)?;
             writer.write(&batch).map_err(std::io::Error::other)?;
             writer.close().map_err(std::io::Error::other)?;

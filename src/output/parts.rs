@@ -56,7 +56,7 @@ impl<'a> PartWriter<'a> {
             }
             for (kind, cols) in kinds {
                 let rel = format!("{kind}/aircraft={id}/{name}");
-                cols.write(&self.dir.join(&rel), &self.metadata)?;
+                cols.write_with(&self.dir.join(&rel), &self.metadata, 1)?;
                 self.written.push(rel);
             }
         }
@@ -187,26 +187,26 @@ impl Builder<'_> {
 
     fn traces(&self) -> Columns {
         let steps = self.steps();
-        let v = |get: &dyn Fn(&Step) -> f64| steps.iter().map(|s| Some(get(s))).collect::<Vec<_>>();
+        let v = |get: &dyn Fn(&Step) -> f64| steps.iter().map(get).collect::<Vec<f64>>();
         let mut c = Columns::new();
         keys(&mut c, &steps);
-        c.float("x_m", "m", v(&|s| s.x))
-            .float("h_m", "m", v(&|s| tr(s).h[s.i]))
-            .float("vx_mps", "m/s", v(&|s| tr(s).vx[s.i]))
-            .float("vz_mps", "m/s", v(&|s| tr(s).vz[s.i]))
-            .float("ax_mps2", "m/s^2", v(&|s| tr(s).ax[s.i]))
-            .float("az_mps2", "m/s^2", v(&|s| tr(s).az[s.i]))
-            .float("pitch_deg", "deg", v(&|s| tr(s).pitch[s.i].to_degrees()))
-            .float("gamma_deg", "deg", v(&|s| tr(s).gamma[s.i].to_degrees()))
-            .float("alpha_deg", "deg", v(&|s| tr(s).alpha[s.i].to_degrees()))
-            .float("cl", "1", v(&|s| tr(s).cl[s.i]))
-            .float("cd", "1", v(&|s| tr(s).cd[s.i]))
-            .float("lift_n", "N", v(&|s| tr(s).lift[s.i]))
-            .float("drag_n", "N", v(&|s| tr(s).drag[s.i]))
-            .float("lift_ratio", "1", v(&|s| tr(s).lift[s.i] / (s.r_mass() * crate::physics::G)))
-            .float("power_kw", "kW", v(&|s| s.m.drawn(tr(s).power[s.i]) / 1e3))
-            .float("rotor_power_kw", "kW", v(&|s| tr(s).power[s.i] / 1e3))
-            .float("imbalance_n", "N", v(&|s| tr(s).imbalance[s.i]))
+        c.dense("x_m", "m", v(&|s| s.x))
+            .dense("h_m", "m", v(&|s| tr(s).h[s.i]))
+            .dense("vx_mps", "m/s", v(&|s| tr(s).vx[s.i]))
+            .dense("vz_mps", "m/s", v(&|s| tr(s).vz[s.i]))
+            .dense("ax_mps2", "m/s^2", v(&|s| tr(s).ax[s.i]))
+            .dense("az_mps2", "m/s^2", v(&|s| tr(s).az[s.i]))
+            .dense("pitch_deg", "deg", v(&|s| tr(s).pitch[s.i].to_degrees()))
+            .dense("gamma_deg", "deg", v(&|s| tr(s).gamma[s.i].to_degrees()))
+            .dense("alpha_deg", "deg", v(&|s| tr(s).alpha[s.i].to_degrees()))
+            .dense("cl", "1", v(&|s| tr(s).cl[s.i]))
+            .dense("cd", "1", v(&|s| tr(s).cd[s.i]))
+            .dense("lift_n", "N", v(&|s| tr(s).lift[s.i]))
+            .dense("drag_n", "N", v(&|s| tr(s).drag[s.i]))
+            .dense("lift_ratio", "1", v(&|s| tr(s).lift[s.i] / (s.r_mass() * crate::physics::G)))
+            .dense("power_kw", "kW", v(&|s| s.m.drawn(tr(s).power[s.i]) / 1e3))
+            .dense("rotor_power_kw", "kW", v(&|s| tr(s).power[s.i] / 1e3))
+            .dense("imbalance_n", "N", v(&|s| tr(s).imbalance[s.i]))
             .uint("flags", steps.iter().map(|s| Some(tr(s).flags[s.i])));
         c
     }
@@ -216,7 +216,7 @@ impl Builder<'_> {
         let rows: Vec<(&Step, usize)> =
             steps.iter().flat_map(|s| (0..s.m.segments[s.k].trace.groups.len()).map(move |g| (s, g))).collect();
         let grp = |get: &dyn Fn(&crate::mission::fly::GroupTrace, usize) -> f64| {
-            rows.iter().map(|(s, g)| Some(get(&s.m.segments[s.k].trace.groups[*g], s.i))).collect::<Vec<_>>()
+            rows.iter().map(|(s, g)| get(&s.m.segments[s.k].trace.groups[*g], s.i)).collect::<Vec<f64>>()
         };
         let step_rows: Vec<Step> = rows.iter().map(|(s, _)| (*s).clone()).collect();
         let mut c = Columns::new();
@@ -224,14 +224,14 @@ impl Builder<'_> {
         c.text("group", rows.iter().map(|(s, g)| Some(s.aircraft().groups[*g].name.as_str())))
             .text("role", rows.iter().map(|(s, g)| Some(role(s.aircraft().groups[*g].role))))
             .uint("count", rows.iter().map(|(s, g)| Some(s.aircraft().groups[*g].count as u32)))
-            .float("thrust_n", "N", grp(&|t, i| t.thrust[i]))
-            .float("thrust_x_n", "N", grp(&|t, i| t.thrust_x[i]))
-            .float("thrust_z_n", "N", grp(&|t, i| t.thrust_z[i]))
-            .float("shaft_deg", "deg", grp(&|t, i| t.shaft[i].to_degrees()))
-            .float("power_kw", "kW", grp(&|t, i| t.total[i] / 1e3))
-            .float("induced_kw", "kW", grp(&|t, i| t.induced[i] / 1e3))
-            .float("profile_kw", "kW", grp(&|t, i| t.profile[i] / 1e3))
-            .float("motion_kw", "kW", grp(&|t, i| t.motion[i] / 1e3));
+            .dense("thrust_n", "N", grp(&|t, i| t.thrust[i]))
+            .dense("thrust_x_n", "N", grp(&|t, i| t.thrust_x[i]))
+            .dense("thrust_z_n", "N", grp(&|t, i| t.thrust_z[i]))
+            .dense("shaft_deg", "deg", grp(&|t, i| t.shaft[i].to_degrees()))
+            .dense("power_kw", "kW", grp(&|t, i| t.total[i] / 1e3))
+            .dense("induced_kw", "kW", grp(&|t, i| t.induced[i] / 1e3))
+            .dense("profile_kw", "kW", grp(&|t, i| t.profile[i] / 1e3))
+            .dense("motion_kw", "kW", grp(&|t, i| t.motion[i] / 1e3));
         c
     }
 }
@@ -278,5 +278,5 @@ fn keys(c: &mut Columns, steps: &[Step]) {
         .text("mission", steps.iter().map(|s| Some(s.m.mission.name())))
         .text("landing", steps.iter().map(|s| Some(s.m.landing.name())))
         .text("segment", steps.iter().map(|s| Some(s.m.segments[s.k].kind.name())))
-        .float("t_s", "s", steps.iter().map(|s| Some(s.t)));
+        .dense("t_s", "s", steps.iter().map(|s| s.t).collect());
 }

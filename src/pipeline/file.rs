@@ -34,7 +34,7 @@ fn yes() -> bool {
 }
 
 fn default_chunk() -> usize {
-    32
+    8
 }
 
 /// A sweep block: parameters over some aircraft, combined one way.
