@@ -236,10 +236,22 @@ fn reason(r: &CaseResult) -> String {
     }
 }
 
-/// A fresh hidden folder beside `out`.
+/// A fresh hidden folder beside `out`; staging folders of runs that died are removed.
 fn staging(out: &Path) -> PathBuf {
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "run".into());
+    for prefix in [format!(".{name}.staging-"), format!(".{name}.old-")] {
+        for e in std::fs::read_dir(parent).into_iter().flatten().flatten() {
+            let file = e.file_name().to_string_lossy().to_string();
+            let alive = file
+                .strip_prefix(&prefix)
+                .and_then(|pid| pid.parse::<u32>().ok())
+                .map(|pid| Path::new(&format!("/proc/{pid}")).exists());
+            if alive == Some(false) {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    }
     parent.join(format!(".{name}.staging-{}", std::process::id()))
 }
 

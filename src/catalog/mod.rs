@@ -104,7 +104,9 @@ pub(crate) fn describe_serde(path: &str, message: &str) -> (String, String) {
         }
     };
     if message.starts_with("unknown field") {
-        (join(quoted), "unknown key".into())
+        // The path already ends at the unknown key itself.
+        let named = path == quoted || path.ends_with(&format!(".{quoted}"));
+        (if named { path.to_string() } else { join(quoted) }, "unknown key".into())
     } else if message.starts_with("missing field") {
         (join(quoted), "missing field".into())
     } else {

@@ -1,0 +1,216 @@
+//! The batch pipeline's guarantees: variants expand to stable cases, results do not depend on
+//! threads or shards (bit for bit), failures are rows, and a killed run costs nothing.
+
+use evtol_mission::pipeline::Plan;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn evtol() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_evtol"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("evtol-batch-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A pipeline file in `dir` over the shipped catalog.
+fn pipeline(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let catalog = Path::new(env!("CARGO_MANIFEST_DIR")).join("catalog");
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, format!("catalog = {:?}\n{body}", catalog.display().to_string())).unwrap();
+    p
+}
+
+const SWEEP: &str = r#"
+aircraft = ["s4-like", "vx4-like"]
+[outputs]
+chunk_cases = 2
+[[sweep]]
+mode = "cartesian"
+[sweep.parameters]
+"mission.cruise_speed_mps" = [65, 70, 75]
+"rotors.*.tip_speed_mps" = [175, 182.88]
+"#;
+
+fn run(args: &[&str], pipeline: &Path, out: &Path) -> std::process::Output {
+    let o = evtol().arg("run").arg(pipeline).arg("--out").arg(out).args(args).arg("--quiet").output().unwrap();
+    assert!(matches!(o.status.code(), Some(0) | Some(3)), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v = Vec::new();
+    for kind in ["summary", "segments", "traces", "rotors"] {
+        for a in std::fs::read_dir(dir.join(kind)).unwrap().flatten() {
+            for f in std::fs::read_dir(a.path()).unwrap().flatten() {
+                v.push(format!("{kind}/{}/{}", a.file_name().to_string_lossy(), f.file_name().to_string_lossy()));
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+#[test]
+fn shards_aggregate_to_the_same_bytes_as_one_run() {
+    let dir = tmp("shards");
+    let p = pipeline(&dir, "sweep", SWEEP);
+    let (one, many) = (dir.join("one"), dir.join("many"));
+    run(&[], &p, &one);
+    for k in 1..=3 {
+        run(&["--shard", &format!("{k}/3")], &p, &many);
+    }
+    let agg = evtol().arg("aggregate").arg(&many).output().unwrap();
+    assert!(agg.status.success(), "{}", String::from_utf8_lossy(&agg.stderr));
+    for f in ["fleet.parquet", "summary.parquet", "segments.parquet"] {
+        assert!(bytes(&one.join(f)) == bytes(&many.join(f)), "{f} differs between one run and three shards");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn aggregate_refuses_an_unfinished_set_of_shards() {
+    let dir = tmp("unfinished");
+    let p = pipeline(&dir, "sweep", SWEEP);
+    let out = dir.join("out");
+    run(&["--shard", "1/3"], &p, &out);
+    run(&["--shard", "3/3"], &p, &out);
+    let agg = evtol().arg("aggregate").arg(&out).output().unwrap();
+    assert_eq!(agg.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&agg.stderr).contains("shards not finished: 2/3"),
+        "{}",
+        String::from_utf8_lossy(&agg.stderr)
+    );
+    assert!(!out.join("fleet.parquet").exists(), "nothing aggregated from an incomplete run");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn thread_count_does_not_change_a_byte() {
+    let dir = tmp("threads");
+    let p = pipeline(&dir, "sweep", SWEEP);
+    let (a, b) = (dir.join("t1"), dir.join("t2"));
+    run(&["--threads", "1"], &p, &a);
+    run(&["--threads", "2"], &p, &b);
+    assert_eq!(files(&a), files(&b));
+    for f in files(&a).iter().map(String::as_str).chain(["fleet.parquet", "summary.parquet"]) {
+        assert!(bytes(&a.join(f)) == bytes(&b.join(f)), "{f} differs between 1 and 2 threads");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn sweeps_and_overrides_expand_to_stable_cases() {
+    let dir = tmp("variants");
+    let body = r#"
+aircraft = ["*-like"]
+[overrides.s4-like]
+mass_kg = 2900
+[[sweep]]
+aircraft = ["vx4-like", "s4-like"]
+mode = "zip"
+[sweep.parameters]
+battery_energy_kwh = [200, 230]
+"mission.climb.a_speed_s" = { from = 90, to = 110, count = 2 }
+"#;
+    let plan = Plan::load(&pipeline(&dir, "v", body)).unwrap();
+    // The glob takes every *-like file: alia-250-like has one baseline case; zip gives two each.
+    let ids: Vec<&str> = plan.aircraft.iter().map(|a| a.id.as_str()).collect();
+    assert_eq!(ids, ["alia-250-like", "s4-like", "vx4-like"]);
+    assert_eq!(plan.cases.len(), 5);
+    assert_eq!(plan.param_paths, ["battery_energy_kwh", "mass_kg", "mission.climb.a_speed_s"]);
+    // Parameter values of every case, baseline where a case does not set one.
+    let s4 = plan.cases.iter().find(|c| plan.aircraft[c.aircraft].id == "s4-like").unwrap();
+    assert_eq!(plan.param_values(s4), [Some(200.0), Some(2900.0), Some(90.0)]);
+    let alia = &plan.cases[0];
+    assert_eq!(plan.param_values(alia), [Some(230.0), Some(3175.0), Some(100.0)]);
+    // Ids do not depend on how the file orders things.
+    let reordered = body.replace(
+        "battery_energy_kwh = [200, 230]\n\"mission.climb.a_speed_s\" = { from = 90, to = 110, count = 2 }",
+        "\"mission.climb.a_speed_s\" = { from = 90, to = 110, count = 2 }\nbattery_energy_kwh = [200, 230]",
+    );
+    let again = Plan::load(&pipeline(&dir, "w", &reordered)).unwrap();
+    let mut x: Vec<&str> = plan.cases.iter().map(|c| c.id.as_str()).collect();
+    let mut y: Vec<&str> = again.cases.iter().map(|c| c.id.as_str()).collect();
+    x.sort();
+    y.sort();
+    assert_eq!(x, y);
+
+    // The override reaches the physics: induced hover power scales as W^1.5 (momentum theory),
+    // profile power not at all (6 rotors x sigma Cd0 / 8 rho A Vt^3).
+    let (heavy, _) = plan.resolve(s4).unwrap();
+    let (base, _) = Plan::load(&pipeline(&dir, "b", "aircraft = [\"s4-like\"]\n"))
+        .map(|p| p.resolve(&p.cases[0]).unwrap())
+        .unwrap();
+    let hover = |a: &evtol_mission::catalog::Aircraft| {
+        evtol_mission::mission::evaluate::hover_power(a, Default::default(), 15.24)
+    };
+    let g = &base.groups[0].rotor;
+    let profile = 6.0 * g.solidity * g.cd0 / 8.0 * 1.225 * g.disk_area() * g.tip_speed.powi(3);
+    let ratio = (hover(&heavy) - profile) / (hover(&base) - profile);
+    assert!((ratio - (2900.0f64 / 2177.0).powf(1.5)).abs() < 1e-9, "{ratio}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bad_variant_is_a_failed_row_and_the_rest_run() {
+    let dir = tmp("badvariant");
+    let p = pipeline(&dir, "bad", "aircraft = [\"s4-like\"]\n[[sweep]]\n[sweep.parameters]\nmass_kg = [0, 2177]\n");
+    let out = dir.join("out");
+    let o = evtol().arg("run").arg(&p).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("mass_kg: must be a positive finite number"), "{err}");
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(table.lines().filter(|l| l.starts_with("s4-like")).count(), 4, "{table}");
+    assert_eq!(table.lines().filter(|l| l.contains("failed: ")).count(), 2, "{table}");
+    // A parameter that names no field stops the run before it starts.
+    let typo = pipeline(&dir, "typo", "aircraft = [\"s4-like\"]\n[[sweep]]\n[sweep.parameters]\nmas_kg = [1]\n");
+    let o = evtol().arg("run").arg(&typo).arg("--out").arg(dir.join("t")).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("parameter mas_kg: s4-like: mas_kg: unknown key"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_killed_run_leaves_the_previous_outputs_whole() {
+    let dir = tmp("killed");
+    let p = pipeline(&dir, "sweep", SWEEP);
+    let out = dir.join("out");
+    run(&[], &p, &out);
+    let before = bytes(&out.join("fleet.parquet"));
+    let parts_before = files(&out);
+    // A longer run into the same folder, killed partway.
+    let long = pipeline(
+        &dir,
+        "sweep",
+        &format!(
+            "{}\n[mission]\ndt_s = 0.005\n",
+            SWEEP.replace("[65, 70, 75]", "[60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70]")
+        ),
+    );
+    let mut child = evtol().arg("run").arg(&long).arg("--out").arg(&out).arg("--quiet").spawn().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(600));
+    assert!(child.try_wait().unwrap().is_none(), "the long run must still be running when killed");
+    child.kill().unwrap();
+    let _ = child.wait();
+    assert!(bytes(&out.join("fleet.parquet")) == before, "previous fleet.parquet intact");
+    assert_eq!(files(&out), parts_before, "no part of the killed run under the final name");
+    // The next run clears what the killed one left and completes.
+    run(&[], &p, &out);
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
