@@ -8,6 +8,9 @@ if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
   apt-get update -qq
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null
 fi
+# Daemons an earlier call left are stopped first.
+bash "$(dirname "$0")/slurm-down.sh"
+rm -rf "$state"
 mkdir -p "$state"/{ctld,d,log} /etc/slurm /etc/munge /run/munge /var/lib/munge /var/log/munge
 : > "$state/pids"
 

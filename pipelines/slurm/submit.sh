@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # Submits the sharded run: an array of N shard tasks, then the aggregation once all succeed.
 #   pipelines/slurm/submit.sh N [--wait]
-# Run from the project folder on shared storage; EVTOL, PIPELINE and OUT as in shard.sbatch.
+# Run from the project folder on shared storage; EVTOL, PIPELINE and OUT as in shard.sbatch,
+# LOGDIR for the job logs (default: here).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 N=${1:?usage: submit.sh N [--wait]}
 WAIT=${2:-}
 export SHARDS=$N
-array=$(sbatch --parsable --export=ALL --array=1-"$N" "$here/shard.sbatch")
+logs=${LOGDIR:-.}
+array=$(sbatch --parsable --export=ALL --array=1-"$N" --output="$logs/evtol-shard-%A_%a.log" "$here/shard.sbatch")
 echo "shards: job $array (array 1-$N)"
 if [ "$WAIT" = "--wait" ]; then
-  sbatch --parsable --wait --export=ALL --dependency=afterok:"${array%%;*}" "$here/aggregate.sbatch"
+  sbatch --parsable --wait --export=ALL --output="$logs/evtol-aggregate-%j.log" --dependency=afterok:"${array%%;*}" "$here/aggregate.sbatch"
 else
-  sbatch --parsable --export=ALL --dependency=afterok:"${array%%;*}" "$here/aggregate.sbatch"
+  sbatch --parsable --export=ALL --output="$logs/evtol-aggregate-%j.log" --dependency=afterok:"${array%%;*}" "$here/aggregate.sbatch"
 fi
