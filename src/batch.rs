@@ -144,7 +144,10 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
         run: plan.name.clone(),
         version: env!("CARGO_PKG_VERSION").into(),
         // The file name only: shards started from another folder still aggregate to the same bytes.
-        pipeline: plan.path.file_name().map_or_else(|| plan.path.display().to_string(), |n| n.to_string_lossy().to_string()),
+        pipeline: plan
+            .path
+            .file_name()
+            .map_or_else(|| plan.path.display().to_string(), |n| n.to_string_lossy().to_string()),
         pipeline_sha256: plan.sha256.clone(),
         catalog_sha256: plan.catalog_hashes(),
         settings: format!(
