@@ -47,28 +47,29 @@ def check_run(run, printed):
     hive = lambda kind: f"read_parquet('{run}/{kind}/*/*.parquet', hive_partitioning = true)"
 
     # Every output opens in DuckDB, the per-step ones as hive-partitioned folders.
-    n_summary = con.sql(f"select count(*) from '{run}/summary.parquet'").fetchone()[0]
-    n_fleet = con.sql(f"select count(*) from '{run}/fleet.parquet'").fetchone()[0]
-    n_segments = con.sql(f"select count(*) from '{run}/segments.parquet'").fetchone()[0]
+    n_summary = con.execute(f"select count(*) from '{run}/summary.parquet'").fetchone()[0]
+    n_fleet = con.execute(f"select count(*) from '{run}/fleet.parquet'").fetchone()[0]
+    n_segments = con.execute(f"select count(*) from '{run}/segments.parquet'").fetchone()[0]
     check(n_summary == n_fleet > 0, f"{run}: summary and fleet rows ({n_summary}, {n_fleet})")
     check(n_segments > 0, f"{run}: segments rows")
-    parts_summary = con.sql(f"select count(*) from {hive('summary')}").fetchone()[0]
+    parts_summary = con.execute(f"select count(*) from {hive('summary')}").fetchone()[0]
     check(parts_summary == n_summary, f"{run}: summary parts hold every row")
-    traces = con.sql(f"select aircraft, count(*) n from {hive('traces')} group by aircraft order by aircraft").fetchall()
+    traces = con.execute(f"select aircraft, count(*) n from {hive('traces')} group by aircraft order by aircraft").fetchall()
     check(len(traces) > 0 and all(n > 0 for _, n in traces), f"{run}: traces per aircraft {traces}")
-    rotors = con.sql(f"select count(*) from {hive('rotors')}").fetchone()[0]
+    rotors = con.execute(f"select count(*) from {hive('rotors')}").fetchone()[0]
     check(rotors > sum(n for _, n in traces), f"{run}: more rotor rows than steps")
 
-    # The traces' rotor power is the sum of the rotor groups' at each step.
-    worst = con.sql(
+    # The traces' rotor power is the sum of the rotor groups' at each step, to the 7 digits that
+    # the per-step tables' 32-bit floats keep.
+    worst = con.execute(
         f"""
         with r as (select aircraft, "case", mission, landing, segment, t_s, sum(power_kw) p
                    from {hive('rotors')} group by all)
-        select max(abs(t.rotor_power_kw - r.p)) from {hive('traces')} t
+        select max(abs(t.rotor_power_kw - r.p) / greatest(abs(r.p), 1)) from {hive('traces')} t
         join r using (aircraft, "case", mission, landing, segment, t_s)
         """
     ).fetchone()[0]
-    check(worst is not None and worst < 1e-6, f"{run}: traces power = sum of rotors (worst {worst})")
+    check(worst is not None and worst < 1e-6, f"{run}: traces power = sum of rotors (worst relative {worst})")
 
     # polars: lazy scans, the hive folders too.
     fleet = pl.scan_parquet(run / "fleet.parquet").collect()
@@ -93,7 +94,7 @@ def check_run(run, printed):
                 check(close(100 * got["cruise_energy_share"][0], num(r["cruise%"]), 0.051), f"{run}: cruise share of {r['aircraft']}")
     else:
         # The grouped table: cases, failures and the range spread per aircraft x mission x landing.
-        q = con.sql(
+        q = con.execute(
             f"""
             select aircraft, mission, coalesce(landing, '-') landing, count(*) cases,
                    count(*) filter (where status = 'failed') failed,
