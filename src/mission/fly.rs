@@ -7,6 +7,7 @@ use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
 use crate::physics::rotor::OperatingPoint;
 use crate::physics::trim::{Allocator, Mode, Role, Trim};
+use crate::physics::wing::WingState;
 use crate::physics::G;
 
 /// Step flags (a bit set).
@@ -133,7 +134,7 @@ struct Step {
     vz: f64,
     ax: f64,
     az: f64,
-    wing: crate::physics::wing::WingState,
+    wing: WingState,
     trim: Trim,
     imbalance: f64,
     flags: u32,
@@ -170,21 +171,26 @@ fn step(
     let m = aircraft.mass;
     let weight = m * G;
     // Eq. 16: rotors supply m a - (wing + fuselage) - weight; aero forces act at the CG.
-    let required = |pitch: f64| {
-        let w = aircraft.wing.state(vx, vz, pitch, rho);
-        [m * ax - w.force_x, m * az + weight - w.force_z, 0.0]
+    let need = |w: &WingState| [m * ax - w.force_x, m * az + weight - w.force_z, 0.0];
+    let (trim, wing) = match plan.attitude {
+        Attitude::Fixed(p) => {
+            let wing = aircraft.wing.state(vx, vz, p, rho);
+            let trim = match allocator {
+                Some(a) => a.trim(need(&wing)),
+                None => aircraft.layout.trim(modes, p, need(&wing)),
+            };
+            (trim, wing)
+        }
+        Attitude::WingBorne => {
+            let required = |pitch: f64| need(&aircraft.wing.state(vx, vz, pitch, rho));
+            let trim = aircraft
+                .layout
+                .trim_pitch_free(modes, guess, 30f64.to_radians(), required)
+                .unwrap_or_else(|| aircraft.layout.trim(modes, guess, required(guess)));
+            let wing = aircraft.wing.state(vx, vz, trim.pitch, rho);
+            (trim, wing)
+        }
     };
-    let trim = match plan.attitude {
-        Attitude::Fixed(p) => match allocator {
-            Some(a) => a.trim(required(p)),
-            None => aircraft.layout.trim(modes, p, required(p)),
-        },
-        Attitude::WingBorne => aircraft
-            .layout
-            .trim_pitch_free(modes, guess, 30f64.to_radians(), required)
-            .unwrap_or_else(|| aircraft.layout.trim(modes, guess, required(guess))),
-    };
-    let wing = aircraft.wing.state(vx, vz, trim.pitch, rho);
     let imbalance = trim.imbalance(&aircraft.layout);
     let mut flags = if imbalance > TRIM_TOLERANCE * weight { flag::NO_TRIM } else { 0 };
     for (g, th) in aircraft.groups.iter().zip(&trim.thrust) {
@@ -210,7 +216,12 @@ fn record(
     for (i, (g, th)) in aircraft.groups.iter().zip(&s.trim.thrust).enumerate() {
         let magnitude = th.magnitude();
         let shaft = if magnitude > 0.0 {
-            th.body_z.atan2(th.body_x)
+            match g.role {
+                Role::Lift => std::f64::consts::FRAC_PI_2,
+                Role::Pusher if th.body_x < 0.0 => std::f64::consts::PI,
+                Role::Pusher => 0.0,
+                Role::Tilt => th.body_z.atan2(th.body_x),
+            }
         } else {
             match (g.role, modes[i]) {
                 (_, Mode::Held(tau)) => tau,

@@ -1,7 +1,8 @@
 //! A batch of named, unit-tagged columns written as one zstd Parquet file, atomically: the file
 //! is written under a temporary name in the same folder and renamed into place when complete.
 
-use arrow::array::{ArrayRef, Float32Array, Float64Array, StringArray, UInt32Array};
+use arrow::array::{Array, ArrayRef, DictionaryArray, Float32Array, Float64Array, StringArray, UInt32Array};
+use arrow::datatypes::UInt32Type;
 use arrow::datatypes::{DataType, Field, Schema};
 use arrow::record_batch::RecordBatch;
 use parquet::arrow::ArrowWriter;
@@ -43,6 +44,32 @@ impl Columns {
         self
     }
 
+    /// A text column of few distinct values in long runs (keys of per-step rows), dictionary
+    /// encoded as it is built: each value is compared with the last one only.
+    pub fn category<'s>(&mut self, name: &str, values: impl IntoIterator<Item = &'s str>) -> &mut Self {
+        let mut dict: Vec<&str> = Vec::new();
+        let mut keys: Vec<u32> = Vec::new();
+        let mut last: Option<(&str, u32)> = None;
+        for v in values {
+            let k = match last {
+                Some((l, k)) if std::ptr::eq(l, v) || l == v => k,
+                _ => {
+                    let k = dict.iter().position(|d| *d == v).unwrap_or_else(|| {
+                        dict.push(v);
+                        dict.len() - 1
+                    }) as u32;
+                    last = Some((v, k));
+                    k
+                }
+            };
+            keys.push(k);
+        }
+        let array = DictionaryArray::<UInt32Type>::new(UInt32Array::from(keys), Arc::new(StringArray::from(dict)));
+        let data_type = array.data_type().clone();
+        self.push(name, "", data_type, true, Arc::new(array));
+        self
+    }
+
     /// A float column without nulls, stored as 32-bit floats (7 significant digits): for the
     /// per-step tables, where it halves the volume and no plot or sum needs more.
     pub fn dense(&mut self, name: &str, unit: &str, values: Vec<f64>) -> &mut Self {
@@ -78,7 +105,7 @@ impl Columns {
         RecordBatch::try_new(Arc::new(schema), self.arrays.clone())
     }
 
-    /// Writer settings: zstd; dictionaries for text columns only (keys repeat, floats do not);
+    /// Writer settings: zstd; dictionaries for summary text columns only (floats do not repeat);
     /// floats byte-stream-split, which lets zstd see the slowly varying exponent bytes together.
     fn properties(&self, level: i32) -> std::io::Result<WriterProperties> {
         let mut b = WriterProperties::builder()
@@ -88,6 +115,8 @@ impl Columns {
         for f in &self.fields {
             let path = ColumnPath::from(f.name().as_str());
             match f.data_type() {
+                // Per-step keys (category columns) run in long stretches: plain + zstd packs them
+                // nearly free, where a Parquet dictionary would hash every row.
                 DataType::Utf8 => b = b.set_column_dictionary_enabled(path, true),
                 DataType::Float64 | DataType::Float32 => b = b.set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT),
                 _ => {}

@@ -221,8 +221,8 @@ impl Builder<'_> {
         let step_rows: Vec<Step> = rows.iter().map(|(s, _)| (*s).clone()).collect();
         let mut c = Columns::new();
         keys(&mut c, &step_rows);
-        c.text("group", rows.iter().map(|(s, g)| Some(s.aircraft().groups[*g].name.as_str())))
-            .text("role", rows.iter().map(|(s, g)| Some(role(s.aircraft().groups[*g].role))))
+        c.category("group", rows.iter().map(|(s, g)| s.aircraft().groups[*g].name.as_str()))
+            .category("role", rows.iter().map(|(s, g)| role(s.aircraft().groups[*g].role)))
             .uint("count", rows.iter().map(|(s, g)| Some(s.aircraft().groups[*g].count as u32)))
             .dense("thrust_n", "N", grp(&|t, i| t.thrust[i]))
             .dense("thrust_x_n", "N", grp(&|t, i| t.thrust_x[i]))
@@ -274,9 +274,9 @@ impl Step<'_> {
 
 /// The key columns of step rows: case, mission, landing, segment, mission time.
 fn keys(c: &mut Columns, steps: &[Step]) {
-    c.text("case", steps.iter().map(|s| Some(s.r.case.id.as_str())))
-        .text("mission", steps.iter().map(|s| Some(s.m.mission.name())))
-        .text("landing", steps.iter().map(|s| Some(s.m.landing.name())))
-        .text("segment", steps.iter().map(|s| Some(s.m.segments[s.k].kind.name())))
+    c.category("case", steps.iter().map(|s| s.r.case.id.as_str()))
+        .category("mission", steps.iter().map(|s| s.m.mission.name()))
+        .category("landing", steps.iter().map(|s| s.m.landing.name()))
+        .category("segment", steps.iter().map(|s| s.m.segments[s.k].kind.name()))
         .dense("t_s", "s", steps.iter().map(|s| s.t).collect());
 }

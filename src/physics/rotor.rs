@@ -114,10 +114,14 @@ pub fn solve_inflow(ct: f64, mu: f64, lambda_c: f64) -> f64 {
     // F(0+) < 0 means the root is positive (always so in climb, hover, or mu = 0).
     let positive = mu == 0.0 || lambda_c >= 0.0 || 2.0 * (-lambda_c) * mu < ct;
     if positive {
-        // Upper starting points with F >= 0: momentum alone, and the first-order inflow.
-        let hi = base + (ct / 2.0).sqrt();
+        // Upper starting points (F >= 0): the axial-flow root, exact at mu = 0 since
+        // sqrt(mu^2 + l^2) >= l, and the first-order inflow, close to the root in forward flight.
+        let axial = 0.5 * lambda_c + (0.25 * lambda_c * lambda_c + 0.5 * ct).sqrt();
         let first_order = base + ct / (2.0 * (mu * mu + base * base).sqrt());
-        let mut x = if first_order.is_finite() { hi.min(first_order) } else { hi };
+        let mut x = if first_order.is_finite() { axial.min(first_order) } else { axial };
+        if mu == 0.0 {
+            return axial;
+        }
         for _ in 0..60 {
             let (fx, dfx) = f(x);
             if fx <= 0.0 {
@@ -132,13 +136,16 @@ pub fn solve_inflow(ct: f64, mu: f64, lambda_c: f64) -> f64 {
         }
         x
     } else {
-        rtsafe(f, lambda_c, 0.0)
+        // Fast descent at low thrust: the root lies in [lambda_c, 0], near the first-order inflow.
+        let guess = (lambda_c + ct / (2.0 * (mu * mu + lambda_c * lambda_c).sqrt())).clamp(lambda_c, 0.0);
+        rtsafe(f, lambda_c, 0.0, guess)
     }
 }
 
-/// Newton's method kept inside a sign-changing bracket [lo, hi] with F(lo) <= 0 <= F(hi).
-fn rtsafe(f: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64) -> f64 {
-    let mut x = hi;
+/// Newton's method from `start`, kept inside a sign-changing bracket [lo, hi] with
+/// F(lo) <= 0 <= F(hi); a step that would leave the bracket bisects instead.
+fn rtsafe(f: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64, start: f64) -> f64 {
+    let mut x = start;
     let (mut fx, mut dfx) = f(x);
     for _ in 0..200 {
         if fx == 0.0 {
@@ -150,8 +157,10 @@ fn rtsafe(f: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64) -> f64 {
             hi = x;
         }
         let newton = x - fx / dfx;
-        let next = if dfx > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-        if (next - x).abs() <= 1e-15 * x.abs().max(1e-12) || hi - lo <= 1e-15 * hi.abs().max(lo.abs()).max(1e-12) {
+        let took_newton = dfx > 0.0 && newton > lo && newton < hi;
+        let next = if took_newton { newton } else { 0.5 * (lo + hi) };
+        let small = 1e-9 * x.abs().max(1e-12);
+        if (took_newton && (next - x).abs() <= small) || hi - lo <= 1e-15 * hi.abs().max(lo.abs()).max(1e-12) {
             return next;
         }
         x = next;
