@@ -27,7 +27,7 @@ def close(a, b, tol):
 
 def parse_table(text):
     """The printed table's header and rows (whitespace separated, status text last)."""
-    lines = [l for l in text.splitlines() if l.strip() and not l.startswith(("wrote", "("))]
+    lines = [l for l in text.splitlines() if l.strip() and not l.startswith(("wrote", "(", "plots:", "recording:"))]
     header = lines[0].split()
     rows = []
     for line in lines[1:]:

@@ -19,7 +19,12 @@ pub struct Options {
     pub shard: Option<(usize, usize)>,
     pub quiet: bool,
     pub verbose: bool,
+    /// Record the traces for the rerun viewer into this file.
+    pub rerun: Option<PathBuf>,
 }
+
+/// Most cases a run may plot (one line each).
+pub const PLOT_CASES: usize = 32;
 
 /// What a run did.
 #[derive(Debug, Clone)]
@@ -31,6 +36,10 @@ pub struct Report {
     pub table: Option<String>,
     /// "case (aircraft): reason" for the first failed cases.
     pub failures: Vec<String>,
+    /// Charts written, relative to the output folder.
+    pub plots: Vec<String>,
+    /// The recording written and its rows per entity.
+    pub recording: Option<(PathBuf, std::collections::BTreeMap<String, usize>)>,
 }
 
 /// Failed cases named in a report, at most.
@@ -113,7 +122,9 @@ fn clean_for_shard(dir: &Path, k: usize, n: usize) -> std::io::Result<()> {
     if let Ok(ms) = std::fs::read_dir(dir.join(crate::output::manifest::DIR)) {
         for m in ms.filter_map(|e| e.ok()) {
             let name = m.file_name().to_string_lossy().to_string();
-            if name == Manifest::file_name(k, n) || !name.ends_with(&format!("of{n}.toml")) {
+            // Only finished manifests (`shard-KofN.toml`): another shard's temporary file is not ours.
+            let is_manifest = name.starts_with("shard-") && name.ends_with(".toml");
+            if is_manifest && (name == Manifest::file_name(k, n) || !name.ends_with(&format!("of{n}.toml"))) {
                 std::fs::remove_file(m.path())?;
             }
         }
@@ -128,7 +139,30 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
     if k == 0 || k > n {
         return Err(format!("--shard {k}/{n}: K must be within 1..=N"));
     }
+    if plan.study == crate::pipeline::file::Study::Tilt {
+        if opts.shard.is_some() || opts.rerun.is_some() {
+            return Err("the tilt study runs whole, without --shard or --rerun".into());
+        }
+        return crate::output::tilt::run(plan, &opts.out, started, staging(&opts.out), swap_into_place);
+    }
     let cases = plan.shard(k, n);
+    if plan.outputs.plots && cases.len() > PLOT_CASES {
+        return Err(format!(
+            "outputs.plots draws one line per case: at most {PLOT_CASES} cases, this run has {}",
+            cases.len()
+        ));
+    }
+    #[cfg(feature = "rerun")]
+    let mut recorder = match &opts.rerun {
+        Some(p) => Some(crate::output::record::Recorder::create(p, &plan.name)?),
+        None => None,
+    };
+    #[cfg(not(feature = "rerun"))]
+    if opts.rerun.is_some() {
+        return Err("this build has no rerun support (cargo feature `rerun`)".into());
+    }
+    let mut kept: Vec<CaseResult> = Vec::new();
+    let mut side_error: Option<String> = None;
     let dir = match opts.shard {
         Some(_) => {
             std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
@@ -187,13 +221,23 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
                 }
             }
             progress.advance(chunk.len(), failed_cases);
+            #[cfg(feature = "rerun")]
+            if let Some(r) = recorder.as_mut() {
+                if let Err(e) = r.add(&chunk) {
+                    side_error.get_or_insert(e);
+                    return Err(());
+                }
+            }
+            if plan.outputs.plots {
+                kept.extend(chunk.iter().cloned());
+            }
             tx.send(chunk).map_err(|_| ())
         });
         drop(tx);
         let written = writer.join().map_err(|_| "the writer thread panicked".to_string())?;
         match (sent, written) {
             (_, Err(e)) => Err(e),
-            (Err(()), Ok(_)) => Err("the writer stopped early".into()),
+            (Err(()), Ok(_)) => Err(side_error.take().unwrap_or_else(|| "the writer stopped early".into())),
             (Ok(()), Ok(parts)) => Ok((parts, failed_cases, failures)),
         }
     });
@@ -220,12 +264,48 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
                 return Err(e);
             }
         };
+        if plan.outputs.plots {
+            if let Err(e) = crate::output::figures::mission_figures(&dir.join("plots"), &kept) {
+                let _ = std::fs::remove_dir_all(&dir);
+                return Err(e);
+            }
+        }
         swap_into_place(&dir, &opts.out)?;
         Some(table::render(&fleet.frame)?)
     } else {
         None
     };
-    Ok(Report { cases: cases.len(), failed: failed_cases, elapsed: started.elapsed(), table, failures })
+    let plots =
+        if plan.outputs.plots && opts.shard.is_none() { list_plots(&opts.out.join("plots")) } else { Vec::new() };
+    #[cfg(feature = "rerun")]
+    let recording = match (recorder, &opts.rerun) {
+        (Some(r), Some(p)) => Some((p.clone(), r.finish()?)),
+        _ => None,
+    };
+    #[cfg(not(feature = "rerun"))]
+    let recording = None;
+    Ok(Report {
+        cases: cases.len(),
+        failed: failed_cases,
+        elapsed: started.elapsed(),
+        table,
+        failures,
+        plots,
+        recording,
+    })
+}
+
+/// PNG files in a folder, relative to its parent, sorted.
+pub fn list_plots(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| format!("plots/{}", e.file_name().to_string_lossy()))
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    v.sort();
+    v
 }
 
 fn reason(r: &CaseResult) -> String {
@@ -241,9 +321,19 @@ fn reason(r: &CaseResult) -> String {
 }
 
 /// A fresh hidden folder beside `out`; staging folders of runs that died are removed.
-fn staging(out: &Path) -> PathBuf {
+pub(crate) fn staging(out: &Path) -> PathBuf {
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "run".into());
+    // A run killed between the two renames of the fallback swap leaves the outputs aside: put
+    // them back before anything else.
+    if !out.exists() {
+        for e in std::fs::read_dir(parent).into_iter().flatten().flatten() {
+            if e.file_name().to_string_lossy().starts_with(&format!(".{name}.old-")) {
+                let _ = std::fs::rename(e.path(), out);
+                break;
+            }
+        }
+    }
     for prefix in [format!(".{name}.staging-"), format!(".{name}.old-")] {
         for e in std::fs::read_dir(parent).into_iter().flatten().flatten() {
             let file = e.file_name().to_string_lossy().to_string();
@@ -259,9 +349,14 @@ fn staging(out: &Path) -> PathBuf {
     parent.join(format!(".{name}.staging-{}", std::process::id()))
 }
 
-/// Replaces `out` by the complete `staged` folder: the old one is moved aside, the new one
-/// renamed in, the old one removed. `out` is never a half-written folder.
-fn swap_into_place(staged: &Path, out: &Path) -> Result<(), String> {
+/// Replaces `out` by the complete `staged` folder. On Linux the two are exchanged in one
+/// atomic rename (RENAME_EXCHANGE), so `out` always names a whole run; elsewhere, or on a file
+/// system without it, the old folder is moved aside first and put back if the second rename fails.
+pub(crate) fn swap_into_place(staged: &Path, out: &Path) -> Result<(), String> {
+    if out.exists() && exchange(staged, out) {
+        let _ = std::fs::remove_dir_all(staged);
+        return Ok(());
+    }
     let old = out.with_file_name(format!(
         ".{}.old-{}",
         out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default(),
@@ -270,11 +365,32 @@ fn swap_into_place(staged: &Path, out: &Path) -> Result<(), String> {
     if out.exists() {
         std::fs::rename(out, &old).map_err(|e| format!("{}: cannot move aside: {e}", out.display()))?;
     }
-    std::fs::rename(staged, out).map_err(|e| format!("{}: cannot move into place: {e}", out.display()))?;
+    if let Err(e) = std::fs::rename(staged, out) {
+        let _ = std::fs::rename(&old, out);
+        return Err(format!("{}: cannot move into place: {e}", out.display()));
+    }
     if old.exists() {
         let _ = std::fs::remove_dir_all(&old);
     }
     Ok(())
+}
+
+/// Atomically exchanges two paths (Linux renameat2 with RENAME_EXCHANGE).
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> bool {
+    use std::os::unix::ffi::OsStrExt;
+    let (Ok(ca), Ok(cb)) =
+        (std::ffi::CString::new(a.as_os_str().as_bytes()), std::ffi::CString::new(b.as_os_str().as_bytes()))
+    else {
+        return false;
+    };
+    // SAFETY: two valid NUL-terminated paths, relative to the working directory.
+    unsafe { libc::renameat2(libc::AT_FDCWD, ca.as_ptr(), libc::AT_FDCWD, cb.as_ptr(), libc::RENAME_EXCHANGE) == 0 }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn exchange(_: &Path, _: &Path) -> bool {
+    false
 }
 
 /// Aggregates a finished run's folder (all shards done): writes the consolidated files and

@@ -31,6 +31,9 @@ enum Command {
         /// Write no per-step traces or rotor rows (summaries only).
         #[arg(long)]
         no_traces: bool,
+        /// Record the traces for the rerun viewer (open with `rerun FILE.rrd`).
+        #[arg(long, value_name = "FILE.rrd")]
+        rerun: Option<PathBuf>,
         /// Print nothing but errors.
         #[arg(long, short, conflicts_with = "verbose")]
         quiet: bool,
@@ -63,8 +66,8 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 
 fn main() -> ExitCode {
     match Cli::parse().command {
-        Command::Run { pipeline, out, threads, shard, no_traces, quiet, verbose } => {
-            run(&pipeline, out, threads, shard, no_traces, quiet, verbose)
+        Command::Run { pipeline, out, threads, shard, no_traces, rerun, quiet, verbose } => {
+            run(&pipeline, RunArgs { out, threads, shard, no_traces, rerun, quiet, verbose })
         }
         Command::Aggregate { dir, quiet } => match batch::aggregate_dir(&dir) {
             Ok(table) => {
@@ -83,15 +86,18 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(
-    path: &Path,
+struct RunArgs {
     out: Option<PathBuf>,
     threads: Option<usize>,
     shard: Option<(usize, usize)>,
     no_traces: bool,
+    rerun: Option<PathBuf>,
     quiet: bool,
     verbose: bool,
-) -> ExitCode {
+}
+
+fn run(path: &Path, args: RunArgs) -> ExitCode {
+    let RunArgs { out, threads, shard, no_traces, rerun, quiet, verbose } = args;
     if let Some(n) = threads {
         if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global() {
             eprintln!("evtol: cannot set {n} threads: {e}");
@@ -116,12 +122,31 @@ fn run(
         }
     }
     let out = out.unwrap_or_else(|| Path::new("outputs").join(&plan.name));
-    let opts = batch::Options { out: out.clone(), shard, quiet, verbose };
+    if rerun.is_some() && no_traces {
+        eprintln!("evtol: --rerun records the traces: it cannot go with --no-traces");
+        return ExitCode::from(2);
+    }
+    if rerun.is_some() {
+        plan.settings.keep_traces = true;
+    }
+    let opts = batch::Options { out: out.clone(), shard, quiet, verbose, rerun };
     match batch::run(&plan, &opts) {
         Ok(report) => {
             if !quiet {
                 if let Some(t) = &report.table {
                     print!("{t}");
+                }
+                if !report.plots.is_empty() {
+                    println!("plots: {} charts in {}", report.plots.len(), out.join("plots").display());
+                }
+                if let Some((p, rows)) = &report.recording {
+                    println!(
+                        "recording: {} ({} entities, {} rows); open with `rerun {}`",
+                        p.display(),
+                        rows.len(),
+                        rows.values().sum::<usize>(),
+                        p.display()
+                    );
                 }
                 let rate = report.cases as f64 / report.elapsed.as_secs_f64().max(1e-9);
                 let shard = shard.map_or(String::new(), |(k, n)| format!(" (shard {k}/{n})"));

@@ -174,9 +174,19 @@ pub fn evaluate(
         let total = nc + segments.iter().filter(|s| s.kind == SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;
         let (status, mut reason) = judge(&segments);
         let mut status = status;
-        if mission == Mission::Main && main_cruise_energy <= 0.0 {
+        let short = if mission == Mission::Main && main_cruise_energy <= 0.0 {
+            Some(format!("non-cruise segments draw {:.1} kWh of {:.1} kWh available", nc / 3.6e6, energy / 3.6e6))
+        } else if energy - main_nc - res_nc <= 0.0 {
+            Some(format!(
+                "main and reserve non-cruise segments draw {:.1} kWh of {:.1} kWh available: no reserve can be kept",
+                (main_nc + res_nc) / 3.6e6,
+                energy / 3.6e6
+            ))
+        } else {
+            None
+        };
+        if let Some(msg) = short {
             status = Status::Failed;
-            let msg = format!("non-cruise segments draw {:.1} kWh of {:.1} kWh available", nc / 3.6e6, energy / 3.6e6);
             reason = if reason.is_empty() { msg } else { format!("{msg}; {reason}") };
         }
         MissionResult {

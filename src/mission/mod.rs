@@ -4,4 +4,5 @@
 pub mod evaluate;
 pub mod fly;
 pub mod plan;
+pub mod tilt;
 pub mod trajectory;

@@ -189,6 +189,9 @@ impl MissionParams {
         positive("cruise_speed_mps", self.cruise_speed_mps)?;
         positive("hover_altitude_m", self.hover_altitude_m)?;
         positive("dt_s", self.dt_s)?;
+        if self.dt_s < 1e-4 {
+            return Err(("dt_s".into(), format!("must be at least 1e-4 s (a 10 kHz step), got {}", self.dt_s)));
+        }
         positive("non_vertical_sink_mps", self.non_vertical_sink_mps)?;
         positive("non_vertical_pitch_speed_mps", self.non_vertical_pitch_speed_mps)?;
         if !(self.reserve_range_fraction.is_finite() && self.reserve_range_fraction >= 0.0) {
@@ -199,6 +202,19 @@ impl MissionParams {
             positive(&format!("{leg}.transition_climb_s"), l.transition_climb_s)?;
             positive(&format!("{leg}.transition_descent_s"), l.transition_descent_s)?;
             positive(&format!("{leg}.hover_descent_s"), l.hover_descent_s)?;
+            for (name, t) in [
+                ("transition_climb_s", l.transition_climb_s),
+                ("transition_descent_s", l.transition_descent_s),
+                ("hover_climb_s", l.hover_climb_s),
+                ("hover_descent_s", l.hover_descent_s),
+            ] {
+                if t / self.dt_s > 1e7 {
+                    return Err((
+                        format!("{leg}.{name}"),
+                        format!("{t} s at dt_s = {} s passes 10 million steps", self.dt_s),
+                    ));
+                }
+            }
             if !(l.cruise_altitude_m.is_finite() && l.cruise_altitude_m > self.hover_altitude_m) {
                 return Err((format!("{leg}.cruise_altitude_m"), "must be above hover_altitude_m".into()));
             }

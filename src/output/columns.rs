@@ -1,7 +1,9 @@
 //! A batch of named, unit-tagged columns written as one zstd Parquet file, atomically: the file
 //! is written under a temporary name in the same folder and renamed into place when complete.
 
-use arrow::array::{Array, ArrayRef, DictionaryArray, Float32Array, Float64Array, StringArray, UInt32Array};
+use arrow::array::{
+    Array, ArrayRef, BooleanArray, DictionaryArray, Float32Array, Float64Array, StringArray, UInt32Array,
+};
 use arrow::datatypes::UInt32Type;
 use arrow::datatypes::{DataType, Field, Schema};
 use arrow::record_batch::RecordBatch;
@@ -82,6 +84,13 @@ impl Columns {
     pub fn float(&mut self, name: &str, unit: &str, values: impl IntoIterator<Item = Option<f64>>) -> &mut Self {
         let array: Float64Array = values.into_iter().collect();
         self.push(name, unit, DataType::Float64, true, Arc::new(array));
+        self
+    }
+
+    /// A boolean column.
+    pub fn boolean(&mut self, name: &str, values: impl IntoIterator<Item = Option<bool>>) -> &mut Self {
+        let array: BooleanArray = values.into_iter().collect();
+        self.push(name, "", DataType::Boolean, true, Arc::new(array));
         self
     }
 

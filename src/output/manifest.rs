@@ -68,9 +68,13 @@ pub fn read_complete(dir: &Path) -> Result<Vec<Manifest>, String> {
         if m.shards != first.shards {
             return Err(format!("{}: manifests of {} and {} shards are mixed", mdir.display(), first.shards, m.shards));
         }
-        if m.pipeline_sha256 != first.pipeline_sha256 || m.catalog_sha256 != first.catalog_sha256 {
+        if m.pipeline_sha256 != first.pipeline_sha256
+            || m.catalog_sha256 != first.catalog_sha256
+            || m.settings != first.settings
+            || m.version != first.version
+        {
             return Err(format!(
-                "{}: shard {} ran another pipeline or catalog than shard {}",
+                "{}: shard {} ran another pipeline, catalog, settings or version than shard {}",
                 mdir.display(),
                 m.shard,
                 first.shard

@@ -3,6 +3,11 @@
 
 pub mod aggregate;
 pub mod columns;
+pub mod figures;
 pub mod manifest;
 pub mod parts;
+pub mod plots;
+#[cfg(feature = "rerun")]
+pub mod record;
 pub mod table;
+pub mod tilt;

@@ -57,8 +57,10 @@ pub enum PolarError {
     NotIncreasing(usize),
     #[error("value not finite (row {0})")]
     NotFinite(usize),
-    #[error("a partial table must lie within -90..90 deg (or cover -180..180 whole)")]
+    #[error("a partial table must span 0 deg within -90..90 deg (or cover -180..180 whole)")]
     OutOfRange,
+    #[error("negative drag coefficient (row {0})")]
+    NegativeDrag(usize),
 }
 
 impl Polar {
@@ -77,8 +79,13 @@ impl Polar {
         }
         let (first, last) = (points[0], points[points.len() - 1]);
         let full_circle = first.alpha <= -PI + 1e-9 && last.alpha >= PI - 1e-9;
-        if !full_circle && (first.alpha <= -PI / 2.0 || last.alpha >= PI / 2.0) {
+        if !full_circle
+            && (first.alpha <= -PI / 2.0 || last.alpha >= PI / 2.0 || first.alpha >= 0.0 || last.alpha <= 0.0)
+        {
             return Err(PolarError::OutOfRange);
+        }
+        if let Some(i) = points.iter().position(|p| p.cd < 0.0) {
+            return Err(PolarError::NegativeDrag(i + 1));
         }
         Ok(Polar { low: Viterna::at(first, cd_max), high: Viterna::at(last, cd_max), points, cd_max })
     }

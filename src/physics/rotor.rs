@@ -3,6 +3,10 @@
 //! power with the advance-ratio correction, and motion power along the thrust axis. The inflow
 //! equation is solved inside a bracket that always contains a root, so it always converges.
 
+/// Thrust below which a rotor counts as stopped, N: the allocation's numerical zero (its
+/// solutions carry ~1e-10 N where a rotor carries nothing), far below any thrust that flies.
+pub const STOPPED_N: f64 = 1e-3;
+
 /// A rotor's geometry and blade properties (one rotor of a group).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rotor {
@@ -46,7 +50,8 @@ pub struct RotorPower {
     pub inflow: f64,
     /// Advance ratio mu.
     pub advance: f64,
-    /// Axial descent in the vortex-ring band, where momentum theory does not hold.
+    /// Axial descent beyond a quarter of the hover induced velocity at low in-plane speed
+    /// (vortex ring, windmill brake): momentum theory's power is unreliable there.
     pub vortex_ring: bool,
 }
 
@@ -61,9 +66,9 @@ impl Rotor {
         (thrust.max(0.0) / (2.0 * density * self.disk_area())).sqrt()
     }
 
-    /// Power at an operating point (Eqs. 1-7).
+    /// Power at an operating point (Eqs. 1-7). A rotor asked for less than `STOPPED_N` is stopped.
     pub fn power(&self, op: &OperatingPoint) -> RotorPower {
-        if op.thrust <= 0.0 {
+        if op.thrust < STOPPED_N {
             return RotorPower::default();
         }
         let area = self.disk_area();
@@ -87,7 +92,10 @@ impl Rotor {
             ct,
             inflow: lambda,
             advance: mu,
-            vortex_ring: (-2.0..-0.25).contains(&descent_ratio) && op.inplane_velocity < 0.95 * vh,
+            // Axial descent faster than a quarter of v_h at low in-plane speed: the vortex-ring band
+            // and, below -2 v_h, the windmill-brake state, where the normal-working-state root
+            // kept here for continuity overstates power (a reversed pusher braking, say).
+            vortex_ring: descent_ratio < -0.25 && op.inplane_velocity < 0.95 * vh,
         }
     }
 }
@@ -116,7 +124,9 @@ pub fn solve_inflow(ct: f64, mu: f64, lambda_c: f64) -> f64 {
     if positive {
         // Upper starting points (F >= 0): the axial-flow root, exact at mu = 0 since
         // sqrt(mu^2 + l^2) >= l, and the first-order inflow, close to the root in forward flight.
-        let axial = 0.5 * lambda_c + (0.25 * lambda_c * lambda_c + 0.5 * ct).sqrt();
+        let root = (0.25 * lambda_c * lambda_c + 0.5 * ct).sqrt();
+        // In descent the difference form cancels; the product form keeps every digit.
+        let axial = if lambda_c >= 0.0 { 0.5 * lambda_c + root } else { 0.5 * ct / (root - 0.5 * lambda_c) };
         let first_order = base + ct / (2.0 * (mu * mu + base * base).sqrt());
         let mut x = if first_order.is_finite() { axial.min(first_order) } else { axial };
         if mu == 0.0 {

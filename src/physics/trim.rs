@@ -204,8 +204,10 @@ impl Layout {
     /// three equations, searched outward from `guess` within +/- `limit` rad. `required(pitch)`
     /// gives the rotor force needed at that pitch (the wing's forces depend on it).
     ///
-    /// For each pitch the x force and the moment are allocated, and the z force left over is a
-    /// continuous function of pitch whose sign change is bracketed, then bisected to 1e-13 rad.
+    /// For each pitch two equations are allocated and the third is left over: a continuous
+    /// function of pitch whose sign change is bracketed, then bisected to 1e-13 rad. The z force is
+    /// left over first (thrust along x: cruise, tilted-forward rotors), then the x force (thrust
+    /// along z: hover-like attitudes). A sign change through a pole is not a root and is passed.
     /// Returns None when no pitch in range balances the aircraft with thrusts that exist.
     pub fn trim_pitch_free(
         &self,
@@ -214,30 +216,44 @@ impl Layout {
         limit: f64,
         required: impl Fn(f64) -> [f64; 3],
     ) -> Option<Trim> {
-        let mut modes = modes.to_vec();
-        for _ in 0..=self.groups.len() {
-            let pitch = self.pitch_root(&modes, guess, limit, &required)?;
-            let trim = self.trim(&modes, pitch, required(pitch));
-            match trim.clamped.first() {
-                None => return Some(trim),
-                Some(&g) => modes[g] = Mode::Idle,
+        let scale = required(guess).iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        for leftover in [1, 0] {
+            let mut modes = modes.to_vec();
+            for _ in 0..=self.groups.len() {
+                let Some(pitch) = self.pitch_root(&modes, guess, limit, &required, leftover) else { break };
+                let trim = self.trim(&modes, pitch, required(pitch));
+                match trim.clamped.first() {
+                    None if trim.imbalance(self) <= 1e-9 * scale => return Some(trim),
+                    None => break,
+                    Some(&g) => modes[g] = Mode::Idle,
+                }
             }
         }
         None
     }
 
-    /// z-force left over after allocating x force and moment at `pitch`.
-    fn leftover_z(&self, modes: &[Mode], pitch: f64, required: [f64; 3]) -> f64 {
+    /// The force left over in row `leftover` (0: x, 1: z) after allocating the other two at `pitch`.
+    fn leftover(&self, modes: &[Mode], pitch: f64, required: [f64; 3], leftover: usize) -> f64 {
         let (n, cols) = self.columns(modes, pitch);
         let f = Vector3::new(required[0], required[1], required[2] / self.arm);
+        let mut rows = [true; 3];
+        rows[leftover] = false;
         let mut u = [0.0; MAX_UNKNOWNS];
-        solve_min_norm(&cols[..n], &f, [true, false, true], &mut u);
-        let fz: f64 = cols[..n].iter().zip(&u).map(|(c, uj)| c.effect[1] * uj).sum();
-        fz - f[1]
+        solve_min_norm(&cols[..n], &f, rows, &mut u);
+        let got: f64 = cols[..n].iter().zip(&u).map(|(c, uj)| c.effect[leftover] * uj).sum();
+        got - f[leftover]
     }
 
-    fn pitch_root(&self, modes: &[Mode], guess: f64, limit: f64, required: &impl Fn(f64) -> [f64; 3]) -> Option<f64> {
-        let s = |p: f64| self.leftover_z(modes, p, required(p));
+    fn pitch_root(
+        &self,
+        modes: &[Mode],
+        guess: f64,
+        limit: f64,
+        required: &impl Fn(f64) -> [f64; 3],
+        leftover: usize,
+    ) -> Option<f64> {
+        let s = |p: f64| self.leftover(modes, p, required(p), leftover);
+        let scale = required(guess).iter().fold(1.0f64, |a, v| a.max(v.abs()));
         let step = 0.25f64.to_radians();
         let s0 = s(guess);
         if s0 == 0.0 {
@@ -251,7 +267,11 @@ impl Layout {
                 let p = (guess + dir * step * k as f64).clamp(-limit, limit);
                 let v = s(p);
                 if v.is_finite() && side.1.is_finite() && v.signum() != side.1.signum() {
-                    return Some(bisect(&s, side.0, side.1, p));
+                    let root = bisect(&s, side.0, side.1, p);
+                    // A root, not a pole: the leftover force there is small.
+                    if s(root).abs() <= 1e-6 * scale {
+                        return Some(root);
+                    }
                 }
                 *side = (p, v);
             }

@@ -49,6 +49,47 @@ pub struct SweepSpec {
     pub parameters: BTreeMap<String, Values>,
 }
 
+/// What a pipeline computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Study {
+    /// Missions of Table 1 (the fleet runs, the transition study).
+    #[default]
+    Missions,
+    /// Steady level flight at held shaft angles over a speed sweep (Sec. 3.1).
+    Tilt,
+}
+
+fn default_shafts() -> Vec<f64> {
+    vec![90.0, 60.0, 30.0, 0.0]
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn default_max_speed() -> f64 {
+    120.0
+}
+
+/// The tilt study's sweep (Table 3).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TiltSpec {
+    #[serde(default = "default_shafts")]
+    pub shaft_deg: Vec<f64>,
+    #[serde(default = "one")]
+    pub speed_step_mps: f64,
+    #[serde(default = "default_max_speed")]
+    pub max_speed_mps: f64,
+}
+
+impl Default for TiltSpec {
+    fn default() -> Self {
+        TiltSpec { shaft_deg: default_shafts(), speed_step_mps: 1.0, max_speed_mps: default_max_speed() }
+    }
+}
+
 /// What a run writes besides the summaries.
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -62,11 +103,14 @@ pub struct OutputsSpec {
     /// Cases evaluated and written together: bounds memory, sets part-file size.
     #[serde(default = "default_chunk")]
     pub chunk_cases: usize,
+    /// PNG charts of the paper's figures in `plots/` (runs of at most 32 cases).
+    #[serde(default)]
+    pub plots: bool,
 }
 
 impl Default for OutputsSpec {
     fn default() -> Self {
-        OutputsSpec { traces: true, rotors: true, chunk_cases: default_chunk() }
+        OutputsSpec { traces: true, rotors: true, chunk_cases: default_chunk(), plots: false }
     }
 }
 
@@ -74,6 +118,10 @@ impl Default for OutputsSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PipelineSpec {
+    #[serde(default)]
+    pub study: Study,
+    #[serde(default)]
+    pub tilt: TiltSpec,
     /// Folder of aircraft files, relative to the pipeline file.
     #[serde(default = "default_catalog")]
     pub catalog: String,

@@ -8,9 +8,10 @@ pub mod variants;
 use crate::catalog::{self, Aircraft, CatalogError};
 use crate::mission::evaluate::{evaluate, MissionResult, Settings};
 use crate::mission::plan::{Landing, Mission, MissionParams};
-use file::{LandingChoice, OutputsSpec, PipelineSpec};
+use file::{LandingChoice, OutputsSpec, PipelineSpec, Study, TiltSpec};
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// A fatal problem with the pipeline file itself.
@@ -60,6 +61,8 @@ pub struct Plan {
     pub landing: LandingChoice,
     pub landing_overrides: Vec<(String, LandingChoice)>,
     pub outputs: OutputsSpec,
+    pub study: Study,
+    pub tilt: TiltSpec,
     pub cases: Vec<Case>,
     /// Every parameter path any case sets, sorted: the `p_*` columns of the outputs.
     pub param_paths: Vec<String>,
@@ -106,6 +109,17 @@ impl Plan {
         let text = std::fs::read_to_string(path).map_err(|e| err("-", format!("cannot read: {e}")))?;
         let spec = PipelineSpec::parse(path, &text)?;
         spec.mission.validate().map_err(|(f, r)| err(&format!("mission.{f}"), r))?;
+        let t = &spec.tilt;
+        if t.shaft_deg.is_empty() || t.shaft_deg.iter().any(|a| !a.is_finite() || a.abs() > 180.0) {
+            return Err(err("tilt.shaft_deg", "needs finite angles within +/-180 deg".into()));
+        }
+        if !(t.speed_step_mps.is_finite()
+            && t.speed_step_mps > 0.0
+            && t.max_speed_mps.is_finite()
+            && t.max_speed_mps >= 0.0)
+        {
+            return Err(err("tilt.speed_step_mps", "needs a positive step and a non-negative max_speed_mps".into()));
+        }
         if spec.outputs.chunk_cases == 0 {
             return Err(err("outputs.chunk_cases", "must be at least 1".into()));
         }
@@ -128,6 +142,8 @@ impl Plan {
             landing: spec.landing,
             landing_overrides: spec.landing_overrides.clone().into_iter().collect(),
             outputs: spec.outputs,
+            study: spec.study,
+            tilt: spec.tilt.clone(),
             cases: Vec::new(),
             param_paths: Vec::new(),
         };
@@ -147,15 +163,30 @@ impl Plan {
             let combos = variants::combinations(&params, s.mode).map_err(|r| (format!("sweep[{i}]"), r))?;
             blocks.push((s.aircraft.clone(), combos));
         }
+        // A pattern that names no aircraft of the run is a typo, not a no-op.
+        let ids: Vec<&str> = self.aircraft.iter().map(|a| a.id.as_str()).collect();
+        let unmatched = |pat: &str| !ids.iter().any(|id| matches(pat, id));
+        if let Some(pat) = spec.overrides.keys().find(|p| unmatched(p)) {
+            return Err((format!("overrides.{pat}"), "matches no aircraft of the run".into()));
+        }
+        if let Some(pat) = spec.landing_overrides.keys().find(|p| unmatched(p)) {
+            return Err((format!("landing_overrides.{pat}"), "matches no aircraft of the run".into()));
+        }
+        for (i, s) in spec.sweep.iter().enumerate() {
+            if let Some(pat) = s.aircraft.iter().flatten().find(|p| unmatched(p)) {
+                return Err((format!("sweep[{i}].aircraft"), format!("{pat:?} matches no aircraft of the run")));
+            }
+        }
         let mut paths: Vec<String> = Vec::new();
+        let mut checked = std::collections::HashSet::new();
         let mut cases = Vec::new();
         for (a, entry) in self.aircraft.iter().enumerate() {
-            let overrides: Vec<(String, f64)> = spec
-                .overrides
-                .iter()
-                .filter(|(pat, _)| matches(pat, &entry.id))
-                .flat_map(|(_, m)| m.iter().map(|(p, v)| (p.clone(), *v)))
-                .collect();
+            // Globs first, then exact ids: the more specific assignment is applied last and wins.
+            let mut matching: Vec<(&String, &BTreeMap<String, f64>)> =
+                spec.overrides.iter().filter(|(pat, _)| matches(pat, &entry.id)).collect();
+            matching.sort_by_key(|(pat, _)| !is_glob(pat));
+            let overrides: Vec<(String, f64)> =
+                matching.into_iter().flat_map(|(_, m)| m.iter().map(|(p, v)| (p.clone(), *v))).collect();
             let mut combos: Vec<Vec<(String, f64)>> = blocks
                 .iter()
                 .filter(|(filter, _)| filter.as_ref().is_none_or(|f| f.iter().any(|p| matches(p, &entry.id))))
@@ -168,8 +199,10 @@ impl Plan {
             for combo in combos {
                 let params: Vec<(String, f64)> = overrides.iter().cloned().chain(combo).collect();
                 for (p, _) in &params {
-                    if !paths.contains(p) {
+                    if checked.insert((a, p.clone())) {
                         self.check_path(entry, p)?;
+                    }
+                    if !paths.contains(p) {
                         paths.push(p.clone());
                     }
                 }
@@ -207,8 +240,13 @@ impl Plan {
 
     /// The landings flown by one aircraft.
     pub fn landings_for(&self, aircraft: &Aircraft) -> Vec<Landing> {
-        let choice =
-            self.landing_overrides.iter().find(|(p, _)| matches(p, &aircraft.id)).map_or(self.landing, |(_, c)| *c);
+        // An exact id beats a glob.
+        let choice = self
+            .landing_overrides
+            .iter()
+            .find(|(p, _)| *p == aircraft.id)
+            .or_else(|| self.landing_overrides.iter().find(|(p, _)| matches(p, &aircraft.id)))
+            .map_or(self.landing, |(_, c)| *c);
         match choice {
             LandingChoice::Paper => vec![aircraft.landing],
             LandingChoice::Vertical => vec![Landing::Vertical],

@@ -52,6 +52,7 @@ impl Values {
                     }
                     (0..=n).map(|i| r.from + step * i as f64).collect()
                 }
+                (None, Some(count)) if count > 1_000_000 => return Err(format!("{count} values: too many")),
                 (None, Some(count)) => match count {
                     0 => return Err("count must be at least 1".into()),
                     1 => vec![r.from],
@@ -70,6 +71,9 @@ impl Values {
     }
 }
 
+/// Most cases one sweep block may make.
+pub const MAX_CASES: usize = 10_000_000;
+
 /// The parameter combinations of one sweep block: a list of assignments.
 pub fn combinations(params: &[(String, Vec<f64>)], combine: Combine) -> Result<Vec<Vec<(String, f64)>>, String> {
     if params.is_empty() {
@@ -84,6 +88,10 @@ pub fn combinations(params: &[(String, Vec<f64>)], combine: Combine) -> Result<V
             Ok((0..n).map(|i| params.iter().map(|(p, v)| (p.clone(), v[i])).collect()).collect())
         }
         Combine::Cartesian => {
+            let total = params.iter().try_fold(1usize, |n, (_, v)| n.checked_mul(v.len())).filter(|&n| n <= MAX_CASES);
+            if total.is_none() {
+                return Err(format!("the product of the value lists passes {MAX_CASES} cases"));
+            }
             let mut out: Vec<Vec<(String, f64)>> = vec![Vec::new()];
             for (p, values) in params {
                 out = out

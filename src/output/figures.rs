@@ -1,0 +1,388 @@
+//! The paper's figures from a run's results: the transition climb and descent (Figs. 26-30,
+//! 32-33, 36-38, 40-43), the whole mission (Figs. 44, 48), the configuration comparison (Figs. 46,
+//! 47) and the tilt study (Figs. 12, 13, 22-24). Reads results; computes nothing but components.
+
+use super::plots::{figure, Panel, Series};
+use crate::catalog::Aircraft;
+use crate::mission::evaluate::MissionResult;
+use crate::mission::fly::Trace;
+use crate::mission::plan::{Mission, SegmentKind};
+use crate::mission::tilt::TiltPoint;
+use crate::physics::trim::Role;
+use crate::pipeline::{CaseResult, Outcome};
+use std::path::Path;
+
+/// One line of the mission figures: an aircraft's case flown with one landing.
+struct Line<'a> {
+    label: String,
+    aircraft: &'a Aircraft,
+    result: &'a MissionResult,
+}
+
+fn lines(results: &[CaseResult]) -> Vec<Line<'_>> {
+    let per_aircraft = |id: &str| results.iter().filter(|r| r.aircraft_id == id).count();
+    let mut out = Vec::new();
+    for r in results {
+        let Outcome::Flown { aircraft, results: missions } = &r.outcome else { continue };
+        for m in missions.iter().filter(|m| m.mission == Mission::Main) {
+            let case = if per_aircraft(&r.aircraft_id) > 1 { format!(" {}", r.case.id) } else { String::new() };
+            out.push(Line { label: format!("{}{case} {}", r.aircraft_id, m.landing.name()), aircraft, result: m });
+        }
+    }
+    out
+}
+
+fn segment<'a>(l: &Line<'a>, kind: SegmentKind) -> Option<&'a Trace> {
+    l.result.segment(kind).map(|s| &s.trace).filter(|t| !t.is_empty())
+}
+
+/// One series per line, of a quantity of a segment's trace against another.
+fn per_line(ls: &[&Line], kind: SegmentKind, f: impl Fn(&Line, &Trace, usize) -> (f64, f64)) -> Vec<Series> {
+    ls.iter()
+        .filter_map(|l| {
+            let t = segment(l, kind)?;
+            Some(Series { name: l.label.clone(), points: (0..t.len()).map(|i| f(l, t, i)).collect() })
+        })
+        .collect()
+}
+
+/// Components of the wing's forces: (lift_x, lift_z, drag_x, drag_z), N.
+fn aero(t: &Trace, i: usize) -> (f64, f64, f64, f64) {
+    let (s, c) = t.gamma[i].sin_cos();
+    (-t.lift[i] * s, t.lift[i] * c, -t.drag[i] * c, -t.drag[i] * s)
+}
+
+fn sum_thrust(t: &Trace, i: usize, z: bool) -> f64 {
+    t.groups.iter().map(|g| if z { g.thrust_z[i] } else { g.thrust_x[i] }).sum()
+}
+
+fn transition_figures(
+    dir: &Path,
+    ls: &[&Line],
+    kind: SegmentKind,
+    numbers: [u32; 7],
+    what: &str,
+) -> Result<Vec<String>, String> {
+    let mut written = Vec::new();
+    let mut save = |name: String, title: String, panels: Vec<Panel>, cols: usize| -> Result<(), String> {
+        figure(&dir.join(&name), &title, &panels, cols)?;
+        written.push(name);
+        Ok(())
+    };
+    let [kin, path, coef, vert, horiz, power, shaft] = numbers;
+    let t = "time in segment, s";
+    save(
+        format!("fig{kin}_{what}_kinematics.png"),
+        format!("Fig. {kin}: {what} kinematics"),
+        vec![
+            Panel::new("(a) vertical translation", t, "altitude, m", per_line(ls, kind, |_, tr, i| (tr.t[i], tr.h[i]))),
+            Panel::new("(b) vertical velocity", t, "V_z, m/s", per_line(ls, kind, |_, tr, i| (tr.t[i], tr.vz[i]))),
+            Panel::new(
+                "(c) vertical acceleration",
+                t,
+                "a_z, m/s^2",
+                per_line(ls, kind, |_, tr, i| (tr.t[i], tr.az[i])),
+            ),
+            Panel::new(
+                "(d) horizontal translation",
+                t,
+                "distance, m",
+                per_line(ls, kind, |_, tr, i| (tr.t[i], tr.x[i])),
+            ),
+            Panel::new("(e) horizontal velocity", t, "V_x, m/s", per_line(ls, kind, |_, tr, i| (tr.t[i], tr.vx[i]))),
+            Panel::new(
+                "(f) horizontal acceleration",
+                t,
+                "a_x, m/s^2",
+                per_line(ls, kind, |_, tr, i| (tr.t[i], tr.ax[i])),
+            ),
+        ],
+        3,
+    )?;
+    save(
+        format!("fig{path}_{what}_path.png"),
+        format!("Fig. {path}: {what} flight path"),
+        vec![
+            Panel::new(
+                "(a) flight-path angle",
+                t,
+                "gamma, deg",
+                per_line(ls, kind, |_, tr, i| (tr.t[i], tr.gamma[i].to_degrees())),
+            ),
+            Panel::new(
+                "(b) resultant velocity",
+                t,
+                "V_net, m/s",
+                per_line(ls, kind, |_, tr, i| (tr.t[i], tr.vx[i].hypot(tr.vz[i]))),
+            ),
+            Panel::new(
+                "(c) trajectory",
+                "horizontal distance, m",
+                "altitude, m",
+                per_line(ls, kind, |_, tr, i| (tr.x[i], tr.h[i])),
+            ),
+        ],
+        3,
+    )?;
+    save(
+        format!("fig{coef}_{what}_coefficients.png"),
+        format!("Fig. {coef}: {what} wing coefficients against flight-path angle"),
+        vec![
+            Panel::new(
+                "(a) lift coefficient",
+                "gamma, deg",
+                "C_L",
+                per_line(ls, kind, |_, tr, i| (tr.gamma[i].to_degrees(), tr.cl[i])),
+            ),
+            Panel::new(
+                "(b) drag coefficient",
+                "gamma, deg",
+                "C_D",
+                per_line(ls, kind, |_, tr, i| (tr.gamma[i].to_degrees(), tr.cd[i])),
+            ),
+        ],
+        2,
+    )?;
+    let opposing = |z: bool| {
+        let mut v = Vec::new();
+        for l in ls {
+            let Some(tr) = segment(l, kind) else { continue };
+            v.push(Series {
+                name: format!("{} rotor thrust", l.label),
+                points: (0..tr.len()).map(|i| (tr.t[i], sum_thrust(tr, i, z))).collect(),
+            });
+            v.push(Series {
+                name: format!("{} lift + drag", l.label),
+                points: (0..tr.len())
+                    .map(|i| {
+                        let (lx, lz, dx, dz) = aero(tr, i);
+                        (tr.t[i], if z { lz + dz } else { lx + dx })
+                    })
+                    .collect(),
+            });
+        }
+        v
+    };
+    let components = |z: bool| {
+        let mut v = Vec::new();
+        for l in ls {
+            let Some(tr) = segment(l, kind) else { continue };
+            let pick = |i: usize, lift: bool| {
+                let (lx, lz, dx, dz) = aero(tr, i);
+                match (z, lift) {
+                    (true, true) => lz,
+                    (true, false) => dz,
+                    (false, true) => lx,
+                    (false, false) => dx,
+                }
+            };
+            v.push(Series {
+                name: format!("{} lift", l.label),
+                points: (0..tr.len()).map(|i| (tr.t[i], pick(i, true))).collect(),
+            });
+            v.push(Series {
+                name: format!("{} drag", l.label),
+                points: (0..tr.len()).map(|i| (tr.t[i], pick(i, false))).collect(),
+            });
+        }
+        v
+    };
+    save(
+        format!("fig{vert}_{what}_vertical_forces.png"),
+        format!("Fig. {vert}: {what} vertical forces"),
+        vec![
+            Panel::new("(a) vertical rotor thrust and wing force", t, "force, N", opposing(true)),
+            Panel::new("(b) vertical lift and drag components", t, "force, N", components(true)),
+        ],
+        2,
+    )?;
+    save(
+        format!("fig{horiz}_{what}_horizontal_forces.png"),
+        format!("Fig. {horiz}: {what} horizontal forces"),
+        vec![
+            Panel::new("(a) horizontal rotor thrust and wing force", t, "force, N", opposing(false)),
+            Panel::new("(b) horizontal lift and drag components", t, "force, N", components(false)),
+        ],
+        2,
+    )?;
+    let mut power_series = Vec::new();
+    for l in ls {
+        let Some(tr) = segment(l, kind) else { continue };
+        power_series.push(Series {
+            name: format!("{} total", l.label),
+            points: (0..tr.len()).map(|i| (tr.t[i], tr.power[i] / 1e3)).collect(),
+        });
+        for (g, gt) in l.aircraft.groups.iter().zip(&tr.groups) {
+            power_series.push(Series {
+                name: format!("{} {}", l.label, g.name),
+                points: (0..tr.len()).map(|i| (tr.t[i], gt.total[i] / 1e3)).collect(),
+            });
+        }
+    }
+    save(
+        format!("fig{power}_{what}_power.png"),
+        format!("Fig. {power}: {what} rotor power, total and per rotor group"),
+        vec![Panel::new("rotor power", t, "power, kW", power_series)],
+        1,
+    )?;
+    let mut shaft_series = Vec::new();
+    for l in ls {
+        let Some(tr) = segment(l, kind) else { continue };
+        for (g, gt) in l.aircraft.groups.iter().zip(&tr.groups).filter(|(g, _)| g.role == Role::Tilt) {
+            shaft_series.push(Series {
+                name: format!("{} {}", l.label, g.name),
+                points: (0..tr.len()).map(|i| (tr.t[i], gt.shaft[i].to_degrees())).collect(),
+            });
+        }
+    }
+    save(
+        format!("fig{shaft}_{what}_shaft_angle.png"),
+        format!("Fig. {shaft}: {what} shaft angle of the tilting rotors"),
+        vec![Panel::new("shaft angle (90 deg = vertical)", t, "shaft angle, deg", shaft_series)],
+        1,
+    )?;
+    Ok(written)
+}
+
+/// Mission figures of a run's results into `dir`; returns the file names.
+pub fn mission_figures(dir: &Path, results: &[CaseResult]) -> Result<Vec<String>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let all = lines(results);
+    // The climb does not depend on the landing: one line per aircraft case.
+    let mut seen = std::collections::HashSet::new();
+    let climbs: Vec<&Line> =
+        all.iter().filter(|l| seen.insert(l.label.rsplit_once(' ').map(|x| x.0.to_string()))).collect();
+    let climbs: Vec<Line> = climbs
+        .iter()
+        .map(|l| Line { label: l.label.rsplit_once(' ').map_or(l.label.clone(), |x| x.0.to_string()), ..**l })
+        .collect();
+    let climb_refs: Vec<&Line> = climbs.iter().collect();
+    let all_refs: Vec<&Line> = all.iter().collect();
+    let mut written = transition_figures(
+        dir,
+        &climb_refs,
+        SegmentKind::TransitionClimb,
+        [26, 27, 28, 29, 30, 32, 33],
+        "transition climb",
+    )?;
+    written.extend(transition_figures(
+        dir,
+        &all_refs,
+        SegmentKind::TransitionDescent,
+        [36, 37, 38, 40, 41, 42, 43],
+        "transition descent",
+    )?);
+
+    let total = |ls: &[&Line], kind: SegmentKind| per_line(ls, kind, |_, tr, i| (tr.t[i], tr.power[i] / 1e3));
+    figure(
+        &dir.join("fig46_climb_power_comparison.png"),
+        "Fig. 46: transition climb power by configuration",
+        &[Panel::new(
+            "total rotor power",
+            "time in segment, s",
+            "power, kW",
+            total(&climb_refs, SegmentKind::TransitionClimb),
+        )],
+        1,
+    )?;
+    figure(
+        &dir.join("fig47_descent_power_comparison.png"),
+        "Fig. 47: transition descent power by configuration",
+        &[Panel::new(
+            "total rotor power",
+            "time in segment, s",
+            "power, kW",
+            total(&all_refs, SegmentKind::TransitionDescent),
+        )],
+        1,
+    )?;
+    // Whole mission against mission time; the steady cruise is its two end points.
+    let mission: Vec<Series> = all
+        .iter()
+        .map(|l| {
+            let mut pts = Vec::new();
+            let mut t0 = 0.0;
+            for s in &l.result.segments {
+                let tr = &s.trace;
+                if s.kind == SegmentKind::Cruise {
+                    pts.push((t0, tr.power[0] / 1e3));
+                    pts.push((t0 + s.duration, tr.power[0] / 1e3));
+                } else {
+                    pts.extend((0..tr.len()).map(|i| (t0 + tr.t[i], tr.power[i] / 1e3)));
+                }
+                t0 += s.duration;
+            }
+            Series { name: l.label.clone(), points: pts }
+        })
+        .collect();
+    figure(
+        &dir.join("fig44_48_mission_power.png"),
+        "Figs. 44 and 48: rotor power over the main mission",
+        &[Panel::new("total rotor power", "mission time, s", "power, kW", mission)],
+        1,
+    )?;
+    written.extend([
+        "fig46_climb_power_comparison.png".into(),
+        "fig47_descent_power_comparison.png".into(),
+        "fig44_48_mission_power.png".into(),
+    ]);
+    Ok(written)
+}
+
+/// Tilt-study figures (Figs. 12, 13, 22-24) into `dir`; returns the file names.
+pub fn tilt_figures(dir: &Path, points: &[TiltPoint]) -> Result<Vec<String>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut shafts: Vec<f64> = Vec::new();
+    for p in points {
+        if !shafts.contains(&p.shaft) {
+            shafts.push(p.shaft);
+        }
+    }
+    let series = |f: &dyn Fn(&TiltPoint) -> f64| -> Vec<Series> {
+        shafts
+            .iter()
+            .map(|&s| Series {
+                name: format!("shaft {:.0} deg", s.to_degrees()),
+                points: points
+                    .iter()
+                    .filter(|p| p.shaft == s)
+                    .map(|p| (p.speed, if p.feasible { f(p) } else { f64::NAN }))
+                    .collect(),
+            })
+            .collect()
+    };
+    let v = "flight speed, m/s";
+    let figs = [
+        (
+            "fig12_lift_ratio.png",
+            "Fig. 12: ratio of lift carried by the wing",
+            Panel::new("L_wing / W (Eq. 20)", v, "lift ratio", series(&|p| p.lift_ratio)),
+        ),
+        (
+            "fig13_pitch.png",
+            "Fig. 13: pitch angle in steady level flight",
+            Panel::new("pitch (nose up positive)", v, "pitch, deg", series(&|p| p.pitch.to_degrees())),
+        ),
+        (
+            "fig22_total_power.png",
+            "Fig. 22: total rotor power",
+            Panel::new("all rotors", v, "power, kW", series(&|p| p.total_power / 1e3)),
+        ),
+        (
+            "fig23_front_power.png",
+            "Fig. 23: front (tilting) rotor power",
+            Panel::new("front rotors", v, "power, kW", series(&|p| p.front_power / 1e3)),
+        ),
+        (
+            "fig24_rear_power.png",
+            "Fig. 24: rear (fixed) rotor power",
+            Panel::new("rear rotors", v, "power, kW", series(&|p| p.rear_power / 1e3)),
+        ),
+    ];
+    let mut written = Vec::new();
+    for (name, title, panel) in figs {
+        figure(&dir.join(name), title, &[panel], 1)?;
+        written.push(name.to_string());
+    }
+    Ok(written)
+}

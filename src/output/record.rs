@@ -1,0 +1,110 @@
+//! rerun recordings of the traces (`--rerun FILE.rrd`): mission time as the timeline, entity
+//! paths `<aircraft>/<case>/<mission>_<landing>/<segment>/...`, scalars for total and per-group
+//! power, thrust and shaft angle, pitch, angle of attack and lift ratio, and the trajectory as a
+//! line strip in the x-z plane. Streamed chunk by chunk; the file appears complete or not at all.
+
+use crate::mission::plan::SegmentKind;
+use crate::physics::G;
+use crate::pipeline::{CaseResult, Outcome};
+use rerun::{LineStrips2D, RecordingStream, RecordingStreamBuilder, Scalars, TimeColumn};
+use std::path::{Path, PathBuf};
+
+/// Name of the timeline: seconds from the start of each mission.
+pub const TIMELINE: &str = "mission_time";
+
+/// A recording being written.
+pub struct Recorder {
+    stream: RecordingStream,
+    tmp: PathBuf,
+    path: PathBuf,
+    /// Rows logged per entity path, for the caller's report and for tests.
+    pub rows: std::collections::BTreeMap<String, usize>,
+}
+
+fn err(e: impl std::fmt::Display) -> String {
+    e.to_string()
+}
+
+impl Recorder {
+    /// Starts a recording that will land at `path`.
+    pub fn create(path: &Path, run: &str) -> Result<Self, String> {
+        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "run.rrd".into());
+        let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        }
+        let _ = run;
+        let stream =
+            RecordingStreamBuilder::new("evtol-mission").save(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+        Ok(Recorder { stream, tmp, path: path.to_path_buf(), rows: Default::default() })
+    }
+
+    fn scalars(&mut self, entity: String, times: &[f64], values: Vec<f64>) -> Result<(), String> {
+        let n = values.len();
+        self.stream
+            .send_columns(
+                entity.as_str(),
+                [TimeColumn::new_duration_secs(TIMELINE, times.iter().copied())],
+                Scalars::update_fields().with_scalars(values).columns_of_unit_batches().map_err(err)?,
+            )
+            .map_err(err)?;
+        *self.rows.entry(entity).or_default() += n;
+        Ok(())
+    }
+
+    /// Records the traces of a chunk of cases.
+    pub fn add(&mut self, results: &[CaseResult]) -> Result<(), String> {
+        for r in results {
+            let Outcome::Flown { aircraft, results: missions } = &r.outcome else { continue };
+            let weight = aircraft.mass * G;
+            for m in missions {
+                let base = format!("{}/{}/{}_{}", r.aircraft_id, r.case.id, m.mission.name(), m.landing.name());
+                let (mut t0, mut x0) = (0.0, 0.0);
+                let mut path: Vec<[f32; 2]> = Vec::new();
+                for s in &m.segments {
+                    let tr = &s.trace;
+                    if tr.is_empty() {
+                        continue;
+                    }
+                    // Steady cruise: its one step at both ends of the segment.
+                    let idx: Vec<(usize, f64, f64)> = if s.kind == SegmentKind::Cruise {
+                        vec![(0, t0, x0), (0, t0 + s.duration, x0 + s.distance)]
+                    } else {
+                        (0..tr.len()).map(|i| (i, t0 + tr.t[i], x0 + tr.x[i])).collect()
+                    };
+                    let times: Vec<f64> = idx.iter().map(|p| p.1).collect();
+                    let seg = format!("{base}/{}", s.kind.name());
+                    let col = |f: &dyn Fn(usize) -> f64| idx.iter().map(|p| f(p.0)).collect::<Vec<f64>>();
+                    self.scalars(format!("{seg}/power_kw/total"), &times, col(&|i| tr.power[i] / 1e3))?;
+                    for (g, gt) in aircraft.groups.iter().zip(&tr.groups) {
+                        self.scalars(format!("{seg}/power_kw/{}", g.name), &times, col(&|i| gt.total[i] / 1e3))?;
+                        self.scalars(format!("{seg}/thrust_n/{}", g.name), &times, col(&|i| gt.thrust[i]))?;
+                        self.scalars(
+                            format!("{seg}/shaft_deg/{}", g.name),
+                            &times,
+                            col(&|i| gt.shaft[i].to_degrees()),
+                        )?;
+                    }
+                    self.scalars(format!("{seg}/pitch_deg"), &times, col(&|i| tr.pitch[i].to_degrees()))?;
+                    self.scalars(format!("{seg}/alpha_deg"), &times, col(&|i| tr.alpha[i].to_degrees()))?;
+                    self.scalars(format!("{seg}/lift_ratio"), &times, col(&|i| tr.lift[i] / weight))?;
+                    path.extend(idx.iter().map(|p| [p.2 as f32, tr.h[p.0] as f32]));
+                    t0 += s.duration;
+                    x0 += s.distance;
+                }
+                let entity = format!("{base}/trajectory");
+                self.stream.log_static(entity.as_str(), &LineStrips2D::new([path])).map_err(err)?;
+                *self.rows.entry(entity).or_default() += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// Flushes and closes the recording and moves it into place.
+    pub fn finish(self) -> Result<std::collections::BTreeMap<String, usize>, String> {
+        self.stream.flush_blocking().map_err(err)?;
+        drop(self.stream);
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| format!("{}: {e}", self.path.display()))?;
+        Ok(self.rows)
+    }
+}
