@@ -65,6 +65,7 @@ fn transition_figures(
 ) -> Result<Vec<String>, String> {
     let mut written = Vec::new();
     let mut save = |name: String, title: String, panels: Vec<Panel>, cols: usize| -> Result<(), String> {
+        let name = name.replace(' ', "_");
         figure(&dir.join(&name), &title, &panels, cols)?;
         written.push(name);
         Ok(())

@@ -55,7 +55,7 @@ pub fn figure(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Result
     register_font();
     let cols = cols.max(1).min(panels.len().max(1));
     let rows = panels.len().div_ceil(cols);
-    let size = (520 * cols as u32, 400 * rows as u32 + 50);
+    let size = ((520 * cols as u32).max(860), 400 * rows as u32 + 50);
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
