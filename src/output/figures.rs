@@ -46,6 +46,16 @@ fn per_line(ls: &[&Line], kind: SegmentKind, f: impl Fn(&Line, &Trace, usize) ->
         .collect()
 }
 
+/// Flight-path angle, deg; undefined (NaN, not drawn) below 0.5 m/s, where the aircraft is
+/// all but at rest and atan2 returns 0 for no direction at all.
+fn gamma_deg(t: &Trace, i: usize) -> f64 {
+    if t.vx[i].hypot(t.vz[i]) < 0.5 {
+        f64::NAN
+    } else {
+        t.gamma[i].to_degrees()
+    }
+}
+
 /// Components of the wing's forces: (lift_x, lift_z, drag_x, drag_z), N.
 fn aero(t: &Trace, i: usize) -> (f64, f64, f64, f64) {
     let (s, c) = t.gamma[i].sin_cos();
@@ -108,7 +118,7 @@ fn transition_figures(
                 "(a) flight-path angle",
                 t,
                 "gamma, deg",
-                per_line(ls, kind, |_, tr, i| (tr.t[i], tr.gamma[i].to_degrees())),
+                per_line(ls, kind, |_, tr, i| (tr.t[i], gamma_deg(tr, i))),
             ),
             Panel::new(
                 "(b) resultant velocity",
@@ -133,13 +143,13 @@ fn transition_figures(
                 "(a) lift coefficient",
                 "gamma, deg",
                 "C_L",
-                per_line(ls, kind, |_, tr, i| (tr.gamma[i].to_degrees(), tr.cl[i])),
+                per_line(ls, kind, |_, tr, i| (gamma_deg(tr, i), tr.cl[i])),
             ),
             Panel::new(
                 "(b) drag coefficient",
                 "gamma, deg",
                 "C_D",
-                per_line(ls, kind, |_, tr, i| (tr.gamma[i].to_degrees(), tr.cd[i])),
+                per_line(ls, kind, |_, tr, i| (gamma_deg(tr, i), tr.cd[i])),
             ),
         ],
         2,
