@@ -198,24 +198,17 @@ fn transition_figures(
         }
         v
     };
-    save(
-        format!("fig{vert}_{what}_vertical_forces.png"),
-        format!("Fig. {vert}: {what} vertical forces"),
-        vec![
-            Panel::new("(a) vertical rotor thrust and wing force", t, "force, N", opposing(true)),
-            Panel::new("(b) vertical lift and drag components", t, "force, N", components(true)),
-        ],
-        2,
-    )?;
-    save(
-        format!("fig{horiz}_{what}_horizontal_forces.png"),
-        format!("Fig. {horiz}: {what} horizontal forces"),
-        vec![
-            Panel::new("(a) horizontal rotor thrust and wing force", t, "force, N", opposing(false)),
-            Panel::new("(b) horizontal lift and drag components", t, "force, N", components(false)),
-        ],
-        2,
-    )?;
+    for (number, axis, z) in [(vert, "vertical", true), (horiz, "horizontal", false)] {
+        save(
+            format!("fig{number}_{what}_{axis}_forces.png"),
+            format!("Fig. {number}: {what} {axis} forces"),
+            vec![
+                Panel::new(&format!("(a) {axis} rotor thrust and wing force"), t, "force, N", opposing(z)),
+                Panel::new(&format!("(b) {axis} lift and drag components"), t, "force, N", components(z)),
+            ],
+            2,
+        )?;
+    }
     let mut power_series = Vec::new();
     for l in ls {
         let Some(tr) = segment(l, kind) else { continue };
