@@ -154,7 +154,7 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
     }
     #[cfg(feature = "rerun")]
     let mut recorder = match &opts.rerun {
-        Some(p) => Some(crate::output::record::Recorder::create(p, &plan.name)?),
+        Some(p) => Some(crate::output::record::Recorder::create(p)?),
         None => None,
     };
     #[cfg(not(feature = "rerun"))]

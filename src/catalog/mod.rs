@@ -84,7 +84,7 @@ pub fn from_table(path: &Path, table: toml::Table) -> Result<Aircraft, CatalogEr
 }
 
 /// The first line of a TOML syntax error, with its line number.
-fn syntax_message(text: &str, e: &toml::de::Error) -> String {
+pub(crate) fn syntax_message(text: &str, e: &toml::de::Error) -> String {
     let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
     let msg = e.message().lines().next().unwrap_or("invalid TOML").to_string();
     match line {

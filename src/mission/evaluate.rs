@@ -220,7 +220,7 @@ fn judge(segments: &[SegmentResult]) -> (Status, String) {
     let mut status = Status::Ok;
     let mut reasons = Vec::new();
     for s in segments {
-        let failing = s.flags & (flag::NO_TRIM | flag::THRUST_LIMIT);
+        let failing = s.flags & flag::FAILING;
         if failing != 0 {
             status = Status::Failed;
             reasons.push(format!(

@@ -16,6 +16,8 @@ pub mod flag {
     pub const NO_TRIM: u32 = 1;
     /// A rotor is asked for more than its maximum thrust.
     pub const THRUST_LIMIT: u32 = 2;
+    /// The flags that fail a step (and with it the mission).
+    pub const FAILING: u32 = NO_TRIM | THRUST_LIMIT;
     /// A rotor descends through its own wake (vortex ring band): momentum theory is unreliable.
     pub const VORTEX_RING: u32 = 4;
     /// Names of the set bits, for reasons and logs.
@@ -290,8 +292,6 @@ fn empty_trace(aircraft: &Aircraft, capacity: usize) -> Trace {
     Trace { groups: aircraft.groups.iter().map(|_| group()).collect(), ..Trace::default() }
 }
 
-const FAILING: u32 = flag::NO_TRIM | flag::THRUST_LIMIT;
-
 /// Flies a segment with time step `dt` (the last step shortened to end exactly at the duration).
 /// With `keep_trace` every step is kept in the result's trace; without, only the totals.
 pub fn fly_segment(
@@ -328,7 +328,7 @@ pub fn fly_segment(
         }
         peak = peak.max(p);
         union |= f;
-        if f & FAILING != 0 {
+        if f & flag::FAILING != 0 {
             failed += 1;
             first.get_or_insert(t);
         }
@@ -352,7 +352,7 @@ fn steady(aircraft: &Aircraft, plan: &SegmentPlan, modes: &[Mode], atmosphere: A
     let mut trace = empty_trace(aircraft, 1);
     let s = step(aircraft, plan, modes, None, atmosphere, 0.0, 0.0);
     let (p, f) = record(aircraft, modes, atmosphere, &s, 0.0, Some(&mut trace));
-    let failed = usize::from(f & FAILING != 0);
+    let failed = usize::from(f & flag::FAILING != 0);
     let mut r = SegmentResult {
         kind: plan.kind,
         duration: 0.0,

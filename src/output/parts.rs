@@ -36,12 +36,10 @@ impl<'a> PartWriter<'a> {
 
     /// Writes one chunk (cases in plan order).
     pub fn write_chunk(&mut self, results: &[CaseResult]) -> std::io::Result<()> {
-        let mut ids: Vec<&str> = results.iter().map(|r| r.aircraft_id.as_str()).collect();
-        ids.dedup();
-        let mut unique = Vec::new();
-        for id in ids {
-            if !unique.contains(&id) {
-                unique.push(id);
+        let mut unique: Vec<&str> = Vec::new();
+        for r in results {
+            if !unique.contains(&r.aircraft_id.as_str()) {
+                unique.push(&r.aircraft_id);
             }
         }
         for id in unique {
@@ -66,11 +64,13 @@ impl<'a> PartWriter<'a> {
 }
 
 /// The flown missions of the chunk: (case result, mission result).
-fn missions<'a>(results: &[&'a CaseResult]) -> impl Iterator<Item = (&'a CaseResult, &'a MissionResult)> + 'a {
-    let owned: Vec<&'a CaseResult> = results.to_vec();
-    owned.into_iter().flat_map(|r| match &r.outcome {
-        Outcome::Flown { results, .. } => results.iter().map(move |m| (r, m)).collect::<Vec<_>>(),
-        Outcome::Invalid { .. } => Vec::new(),
+fn missions<'a, 'b>(results: &'b [&'a CaseResult]) -> impl Iterator<Item = (&'a CaseResult, &'a MissionResult)> + 'b {
+    results.iter().flat_map(|&r| {
+        let flown: &'a [MissionResult] = match &r.outcome {
+            Outcome::Flown { results, .. } => results,
+            Outcome::Invalid { .. } => &[],
+        };
+        flown.iter().map(move |m| (r, m))
     })
 }
 

@@ -27,13 +27,12 @@ fn err(e: impl std::fmt::Display) -> String {
 
 impl Recorder {
     /// Starts a recording that will land at `path`.
-    pub fn create(path: &Path, run: &str) -> Result<Self, String> {
+    pub fn create(path: &Path) -> Result<Self, String> {
         let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "run.rrd".into());
         let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         }
-        let _ = run;
         let stream =
             RecordingStreamBuilder::new("evtol-mission").save(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
         Ok(Recorder { stream, tmp, path: path.to_path_buf(), rows: Default::default() })

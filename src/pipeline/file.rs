@@ -154,14 +154,10 @@ impl PipelineSpec {
     /// Parses a pipeline file's text; errors name the file and the field.
     pub fn parse(path: &Path, text: &str) -> Result<Self, PipelineError> {
         let file = path.display().to_string();
-        let de = toml::Deserializer::parse(text).map_err(|e| {
-            let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            let msg = e.message().lines().next().unwrap_or("invalid TOML").to_string();
-            PipelineError {
-                file: file.clone(),
-                field: "-".into(),
-                reason: format!("TOML syntax error at line {}: {msg}", line.unwrap_or(0)),
-            }
+        let de = toml::Deserializer::parse(text).map_err(|e| PipelineError {
+            file: file.clone(),
+            field: "-".into(),
+            reason: crate::catalog::syntax_message(text, &e),
         })?;
         serde_path_to_error::deserialize(de).map_err(|e| {
             let field = e.path().to_string();
