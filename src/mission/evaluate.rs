@@ -1,7 +1,7 @@
 //! A whole mission for one aircraft: fly the segments, budget the energy, and get the range of
 //! Eq. 36, with the reserve of Table 1 (10 % of the main range, flown low). No I/O.
 
-use super::fly::{flag, fly_segment, SegmentResult};
+use super::fly::{flag, fly_segment_keeping, Keep, SegmentResult};
 use super::plan::{Landing, Mission, MissionParams, ReserveCruise, SegmentKind};
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
@@ -220,15 +220,14 @@ pub fn evaluate(
         let segments: Vec<SegmentResult> = params
             .plan(mission, landing)
             .par_iter()
-            // A pack needs every step's power, traces or not.
+            // A pack needs every step's power and time, traces or not.
             .map(|plan| {
-                fly_segment(
-                    aircraft,
-                    plan,
-                    settings.atmosphere,
-                    params.dt_s,
-                    settings.keep_traces || aircraft.pack.is_some(),
-                )
+                let keep = match (settings.keep_traces, aircraft.pack.is_some()) {
+                    (true, _) => Keep::Everything,
+                    (false, true) => Keep::Power,
+                    (false, false) => Keep::Totals,
+                };
+                fly_segment_keeping(aircraft, plan, settings.atmosphere, params.dt_s, keep)
             })
             .collect();
         let noncruise: f64 =
@@ -260,10 +259,9 @@ pub fn evaluate(
     set_cruise(&mut res_segments, reserve.duration(range_kept / v));
 
     // With a pack: the missions are flown at the cruise the pack allows, reserve kept.
-    let run = aircraft
-        .pack
-        .as_ref()
-        .map(|p| super::pack::fly(p, [&main_segments, &res_segments], eta, reserve, range_kept / v));
+    let run = aircraft.pack.as_ref().map(|p| {
+        super::pack::fly(p, [&main_segments, &res_segments], eta, reserve, range_kept / v, settings.keep_traces)
+    });
     if let Some(run) = &run {
         set_cruise(&mut main_segments, run.cruise_s);
         set_cruise(&mut res_segments, reserve.duration(run.cruise_s));

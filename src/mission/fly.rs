@@ -228,7 +228,20 @@ fn step(
     Step { t, h: alt.value, vx, vz, ax, az, wing, trim, imbalance, flags }
 }
 
-/// Rotor powers of a step, added to `trace` when there is one: (total power W, flags).
+/// What a flown segment keeps of its steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Keep {
+    /// Only the totals.
+    Totals,
+    /// Time and total power at every step (what a battery pack's pass reads); the trace's other
+    /// columns stay empty.
+    Power,
+    /// Every column at every step.
+    Everything,
+}
+
+/// Rotor powers of a step, added to `trace` when there is one (every column, or with `full`
+/// false only time and power): (total power W, flags).
 fn record(
     aircraft: &Aircraft,
     modes: &[Mode],
@@ -236,6 +249,7 @@ fn record(
     s: &Step,
     x: f64,
     mut trace: Option<&mut Trace>,
+    full: bool,
 ) -> (f64, u32) {
     let rho = atmosphere.density(s.h);
     let mut power = 0.0;
@@ -275,7 +289,7 @@ fn record(
             flags |= flag::POWER_LIMIT;
         }
         let n = g.count as f64;
-        if let Some(trace) = trace.as_deref_mut() {
+        if let Some(trace) = trace.as_deref_mut().filter(|_| full) {
             let gt = &mut trace.groups[i];
             gt.thrust_x.push(th.x);
             gt.thrust_z.push(th.z);
@@ -291,6 +305,10 @@ fn record(
     }
     let Some(trace) = trace else { return (power, flags) };
     trace.t.push(s.t);
+    trace.power.push(power);
+    if !full {
+        return (power, flags);
+    }
     trace.x.push(x);
     trace.h.push(s.h);
     trace.vx.push(s.vx);
@@ -304,7 +322,6 @@ fn record(
     trace.cd.push(s.wing.cd);
     trace.lift.push(s.wing.lift);
     trace.drag.push(s.wing.drag);
-    trace.power.push(power);
     trace.imbalance.push(s.imbalance);
     trace.flags.push(flags);
     (power, flags)
@@ -334,12 +351,23 @@ pub fn fly_segment(
     dt: f64,
     keep_trace: bool,
 ) -> SegmentResult {
+    fly_segment_keeping(aircraft, plan, atmosphere, dt, if keep_trace { Keep::Everything } else { Keep::Totals })
+}
+
+/// `fly_segment`, keeping what `keep` says of every step.
+pub fn fly_segment_keeping(
+    aircraft: &Aircraft,
+    plan: &SegmentPlan,
+    atmosphere: Atmosphere,
+    dt: f64,
+    keep: Keep,
+) -> SegmentResult {
     let modes = modes(aircraft, plan.attitude);
     if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
         return steady(aircraft, plan, &modes, atmosphere);
     }
     let n = (plan.duration / dt - 1e-9).ceil().max(1.0) as usize;
-    let mut trace = empty_trace(aircraft, if keep_trace { n + 1 } else { 0 });
+    let mut trace = empty_trace(aircraft, if keep == Keep::Totals { 0 } else { n + 1 });
     // At a fixed attitude the allocation matrix is the same every step: factor it once.
     let allocator = match plan.attitude {
         Attitude::Fixed(p) => Some(aircraft.layout.allocator(&modes, p)),
@@ -356,7 +384,15 @@ pub fn fly_segment(
         if let Some((t0, vx0, _)) = prev {
             x += 0.5 * (vx0 + s.vx) * (t - t0); // Eq. 18, trapezoidal
         }
-        let (p, f) = record(aircraft, &modes, atmosphere, &s, x, keep_trace.then_some(&mut trace));
+        let (p, f) = record(
+            aircraft,
+            &modes,
+            atmosphere,
+            &s,
+            x,
+            (keep != Keep::Totals).then_some(&mut trace),
+            keep == Keep::Everything,
+        );
         if let Some((t0, _, p0)) = prev {
             energy += 0.5 * (p0 + p) * (t - t0);
         }
@@ -392,7 +428,7 @@ pub fn fly_segment(
 fn steady(aircraft: &Aircraft, plan: &SegmentPlan, modes: &[Mode], atmosphere: Atmosphere) -> SegmentResult {
     let mut trace = empty_trace(aircraft, 1);
     let s = step(aircraft, plan, modes, None, atmosphere, 0.0, 0.0);
-    let (p, f) = record(aircraft, modes, atmosphere, &s, 0.0, Some(&mut trace));
+    let (p, f) = record(aircraft, modes, atmosphere, &s, 0.0, Some(&mut trace), true);
     let failed = usize::from(f & flag::FAILING != 0);
     let mut r = SegmentResult {
         kind: plan.kind,

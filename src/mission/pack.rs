@@ -51,6 +51,8 @@ pub struct PackRun {
 #[derive(Clone)]
 struct Pass {
     violation: Option<Limit>,
+    /// d(the state of charge at the pass's last landing) / d(main cruise duration), per s.
+    slope: f64,
     summaries: [PackSummary; 2],
     points: [Vec<Vec<PackPoint>>; 2],
 }
@@ -78,7 +80,9 @@ fn floor(pack: &Pack, reserve: ReserveCruise, mission: usize) -> f64 {
 }
 
 /// One pass in flight order at main cruise duration `cruise_s` (`eta` turns rotor into drawn
-/// power), from the start or from a `Resume`; with `stop`, it stops at the main cruise.
+/// power), from the start or from a `Resume`; with `stop`, it stops at the main cruise. Along
+/// the way it carries the derivative of the charge in the main cruise's duration: a second more
+/// of cruise costs its end current, and every later step carries that on.
 #[allow(clippy::too_many_arguments)]
 fn pass(
     pack: &Pack,
@@ -90,11 +94,18 @@ fn pass(
     from: Option<&Resume>,
     stop: bool,
 ) -> Result<Pass, Box<Resume>> {
-    let fresh = || Pass { violation: None, summaries: [PackSummary::default(); 2], points: [Vec::new(), Vec::new()] };
+    let fresh = || Pass {
+        violation: None,
+        slope: 0.0,
+        summaries: [PackSummary::default(); 2],
+        points: [Vec::new(), Vec::new()],
+    };
     let (mut soc, mut out, start, t_start, mut above) = match from {
         Some(f) => (f.soc, f.out.clone(), f.next, f.t0, f.above),
         None => (pack.initial_soc, fresh(), 0, 0.0, 0.0),
     };
+    // d soc / d cruise_s: nothing before the main cruise depends on it.
+    let mut sens = 0.0;
     // An energy rule flies no reserve mission: the main landing keeps the floor.
     let flown = if matches!(reserve, ReserveCruise::EnergyLeft(_)) { 1 } else { 2 };
     for (mi, segments) in missions.iter().enumerate().take(flown) {
@@ -108,63 +119,65 @@ fn pass(
                 return Err(Box::new(Resume { soc, above, t0, next: si, out }));
             }
             let sum = &mut out.summaries[mi];
+            let violation = &mut out.violation;
             let mut pts = Vec::new();
             let kind = s.kind;
-            let note = |p: PackPoint,
-                        t: f64,
-                        keep: bool,
-                        sum: &mut PackSummary,
-                        v: &mut Option<Limit>,
-                        pts: &mut Vec<PackPoint>| {
+            let mut note = |p: &PackPoint, t: f64, keep: bool| {
                 sum.peak_c_rate = sum.peak_c_rate.max(p.c_rate);
                 sum.min_voltage = sum.min_voltage.min(p.voltage);
-                if p.limits != 0 && v.is_none() {
-                    *v = Some(Limit { names: limit_names(p.limits).join("+"), mission: mi, segment: kind, t });
+                if p.limits != 0 && violation.is_none() {
+                    *violation = Some(Limit { names: limit_names(p.limits).join("+"), mission: mi, segment: kind, t });
                 }
                 if record && keep {
-                    pts.push(p);
+                    pts.push(*p);
                 }
             };
             // Time spent above the continuous rate (within a peak rating), reset below it.
-            let over = |p: &mut PackPoint, dt: f64, above: &mut f64| {
+            let mut over = |p: &mut PackPoint, dt: f64| {
                 if pack.over_continuous(p) {
-                    *above += dt;
-                    if *above > pack.peak_seconds() {
+                    above += dt;
+                    if above > pack.peak_seconds() {
                         p.limits |= crate::physics::battery::LIMIT_C_RATE;
                     }
                 } else {
-                    *above = 0.0;
+                    above = 0.0;
                 }
             };
             let tr = &s.trace;
+            let mut ohmic = 0.0;
             if s.kind == SegmentKind::Cruise {
-                let duration = if mi == 0 { cruise_s } else { reserve.duration(cruise_s) };
+                // The main cruise, and under the paper rule the reserve's, grow with `cruise_s`.
+                let (duration, grows) = match mi {
+                    0 => (cruise_s, 1.0),
+                    _ => (reserve.duration(cruise_s), reserve.duration(1.0)),
+                };
                 let p = tr.power[0] / eta;
                 let n = (duration / CRUISE_STEP_S).ceil().max(1.0) as usize;
+                let h = duration / n as f64;
                 // Two rows, as the traces hold a steady cruise: its start and its end.
-                let mut elapsed = 0.0;
+                let mut a = pack.solve(soc, p);
                 for i in 0..n {
-                    let mut a = pack.step(&mut soc, duration / n as f64, p, p, &mut sum.ohmic);
-                    over(&mut a, duration / n as f64, &mut above);
-                    note(a, t0 + elapsed, i == 0, sum, &mut out.violation, &mut pts);
-                    elapsed += duration / n as f64;
+                    over(&mut a.point, h);
+                    note(&a.point, t0 + i as f64 * h, i == 0);
+                    a = pack.advance(&a, &mut soc, h, p, &mut ohmic, &mut sens);
                 }
-                note(pack.at(soc, p), t0 + duration, true, sum, &mut out.violation, &mut pts);
+                note(&a.point, t0 + duration, true);
+                sens -= grows * a.point.current / pack.capacity();
                 t0 += duration;
-            } else {
-                let n = tr.len();
-                for k in 0..n.saturating_sub(1) {
+            } else if !tr.is_empty() {
+                let mut a = pack.solve(soc, tr.power[0] / eta);
+                for k in 0..tr.len() - 1 {
                     let dt = tr.t[k + 1] - tr.t[k];
-                    let mut a = pack.step(&mut soc, dt, tr.power[k] / eta, tr.power[k + 1] / eta, &mut sum.ohmic);
-                    over(&mut a, dt, &mut above);
-                    note(a, t0 + tr.t[k], true, sum, &mut out.violation, &mut pts);
+                    over(&mut a.point, dt);
+                    note(&a.point, t0 + tr.t[k], true);
+                    a = pack.advance(&a, &mut soc, dt, tr.power[k + 1] / eta, &mut ohmic, &mut sens);
                 }
-                if n > 0 {
-                    let last = pack.at(soc, tr.power[n - 1] / eta);
-                    note(last, t0 + tr.t[n - 1], true, sum, &mut out.violation, &mut pts);
-                }
+                note(&a.point, t0 + tr.t[tr.len() - 1], true);
+                t0 += s.duration;
+            } else {
                 t0 += s.duration;
             }
+            out.summaries[mi].ohmic += ohmic;
             if record {
                 out.points[mi].push(pts);
             }
@@ -176,93 +189,114 @@ fn pass(
             out.violation = Some(Limit { names: limit_names(LIMIT_SOC).join("+"), mission: mi, segment: last, t: t0 });
         }
     }
+    out.slope = sens;
     Ok(out)
 }
 
-/// The longest main cruise the pack allows. The floor usually binds: the state of charge at
-/// the reserve's landing falls smoothly (nearly linearly) with the cruise, so it is found by
-/// regula falsi (Illinois) in a handful of passes; where another limit binds first (a landing
-/// at low charge needing more current than allowed, say), bisection on feasibility, which every
-/// limit keeps monotone in the cruise (a longer cruise only lowers the charge at every later
-/// step). `guess` is the ideal store's cruise duration, the bracket's start.
-pub fn fly(pack: &Pack, missions: [&[SegmentResult]; 2], eta: f64, reserve: ReserveCruise, guess: f64) -> PackRun {
+/// The longest main cruise the pack allows, to a millisecond. The floor usually binds: the
+/// state of charge at the reserve's landing falls smoothly and nearly linearly with the cruise,
+/// so Newton's method from the ideal store's cruise (`guess`), the slope carried by each pass,
+/// lands on it in three or four passes. Where another limit binds first (a
+/// landing at low charge needing more current than allowed, say), bisection on feasibility,
+/// which every limit keeps monotone in the cruise (a longer cruise only lowers the charge at
+/// every later step). `record` keeps the pack's state at every trace row.
+pub fn fly(
+    pack: &Pack,
+    missions: [&[SegmentResult]; 2],
+    eta: f64,
+    reserve: ReserveCruise,
+    guess: f64,
+    record: bool,
+) -> PackRun {
     // What precedes the main cruise is flown once, then resumed at every trial cruise.
-    let prefix = |record: bool| pass(pack, missions, eta, 0.0, reserve, record, None, true).err();
-    let (quiet, recorded) = (prefix(false), prefix(true));
-    let at = |d: f64, record: bool| {
-        let from = if record { recorded.as_deref() } else { quiet.as_deref() };
-        match pass(pack, missions, eta, d, reserve, record, from, false) {
-            Ok(p) => p,
-            Err(_) => unreachable!("a pass that does not stop runs to the end"),
-        }
+    let prefix = pass(pack, missions, eta, 0.0, reserve, record, None, true).err();
+    let at = |d: f64| match pass(pack, missions, eta, d.max(0.0), reserve, record, prefix.as_deref(), false) {
+        Ok(p) => p,
+        Err(_) => unreachable!("a pass that does not stop runs to the end"),
     };
-    let zero = at(0.0, false);
-    if let Some(v) = zero.violation {
-        let rec = at(0.0, true);
-        return PackRun {
-            feasible: false,
-            cruise_s: 0.0,
-            binding: Some(v),
-            summaries: rec.summaries,
-            points: rec.points,
-        };
-    }
     let last = if matches!(reserve, ReserveCruise::EnergyLeft(_)) { 0 } else { 1 };
     let margin = |p: &Pass| p.summaries[last].landing_soc - floor(pack, reserve, last);
-    // A bracket [lo, hi]: lo flies with the floor kept, hi lands below it.
-    let (mut lo, mut f_lo) = (0.0, margin(&zero));
-    let mut hi = guess.max(60.0) * 1.5;
-    let mut beyond = at(hi, false);
-    while margin(&beyond) >= 0.0 && hi < 1e7 {
-        (lo, f_lo) = (hi, margin(&beyond));
-        hi *= 2.0;
-        beyond = at(hi, false);
-    }
-    let mut f_hi = margin(&beyond);
-    let mut side = 0;
-    // To a millisecond of cruise: a range within 0.1 m at 100 m/s.
-    while hi - lo > 1e-3 {
-        let mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-        let mid = if mid > lo && mid < hi { mid } else { 0.5 * (lo + hi) };
-        let p = at(mid, false);
-        let f = margin(&p);
-        if f >= 0.0 {
-            (lo, f_lo) = (mid, f);
-            if side == -1 {
-                f_hi *= 0.5;
+    let infeasible = |p: Pass| PackRun {
+        feasible: false,
+        cruise_s: 0.0,
+        binding: p.violation.clone(),
+        summaries: p.summaries,
+        points: p.points,
+    };
+    const TOL: f64 = 1e-3;
+    // The feasible side's longest cruise and the other side's shortest, as found.
+    let mut lo: Option<(f64, Pass)> = None;
+    let mut hi: Option<(f64, Pass)> = None;
+    let mut x = guess.max(60.0);
+    for _ in 0..60 {
+        let p = at(x);
+        let (m, slope) = (margin(&p), p.slope);
+        if m >= 0.0 {
+            if lo.as_ref().is_none_or(|l| x > l.0) {
+                lo = Some((x, p));
             }
-            side = -1;
-        } else {
-            (hi, f_hi) = (mid, f);
-            beyond = p;
-            if side == 1 {
-                f_lo *= 0.5;
-            }
-            side = 1;
+        } else if hi.as_ref().is_none_or(|h| x < h.0) {
+            hi = Some((x, p));
         }
-        // The charge to 1e-9 of capacity on the side that flies: the cruise to microseconds.
-        if (0.0..1e-9).contains(&f) {
+        let bracket = match (&lo, &hi) {
+            (Some(l), Some(h)) => Some((l.0, h.0)),
+            _ => None,
+        };
+        if bracket.is_some_and(|(l, h)| h - l <= TOL) {
             break;
         }
+        // Newton's step on the margin, kept inside the bracket once there is one.
+        let step = -m / slope;
+        let mut next = x + step;
+        if step.is_finite() && step.abs() < 0.5 * TOL {
+            // Within half the tolerance of the floor: one trial on the other side closes it.
+            next = if m >= 0.0 { x + 0.75 * TOL } else { x - 0.75 * TOL };
+        }
+        match bracket {
+            Some((l, h)) if !(next > l && next < h) => next = 0.5 * (l + h),
+            None if !next.is_finite() => next = if m >= 0.0 { 2.0 * x.max(60.0) } else { 0.5 * x },
+            _ => {}
+        }
+        if next <= 0.0 {
+            // No cruise at all: the mission flies at zero or not at all.
+            if lo.is_some() || hi.as_ref().is_some_and(|h| h.0 == 0.0) {
+                break;
+            }
+            next = 0.0;
+        }
+        x = next;
     }
+    let Some((mut ok, mut rec)) = lo else {
+        // Even no cruise lands below the floor.
+        return infeasible(at(0.0));
+    };
+    let mut beyond = hi.map(|h| h.1);
     // Another limit may bind before the floor: bisect on feasibility below.
-    let mut rec = at(lo, true);
     if rec.violation.is_some() {
-        // The limit met at `lo` is the one that binds, unless a shorter cruise meets it first.
-        beyond = rec.clone();
-        let mut ok = 0.0;
-        while lo - ok > 1e-3 {
-            let mid = 0.5 * (ok + lo);
-            let p = at(mid, false);
+        let zero = at(0.0);
+        if zero.violation.is_some() {
+            return infeasible(zero);
+        }
+        // The limit met at `ok` is the one that binds, unless a shorter cruise meets it first.
+        let mut bad = ok;
+        beyond = Some(rec);
+        (ok, rec) = (0.0, zero);
+        while bad - ok > TOL {
+            let mid = 0.5 * (ok + bad);
+            let p = at(mid);
             if p.violation.is_some() {
-                lo = mid;
-                beyond = p;
+                bad = mid;
+                beyond = Some(p);
             } else {
-                ok = mid;
+                (ok, rec) = (mid, p);
             }
         }
-        lo = ok;
-        rec = at(lo, true);
     }
-    PackRun { feasible: true, cruise_s: lo, binding: beyond.violation, summaries: rec.summaries, points: rec.points }
+    PackRun {
+        feasible: true,
+        cruise_s: ok,
+        binding: beyond.and_then(|b| b.violation),
+        summaries: rec.summaries,
+        points: rec.points,
+    }
 }

@@ -24,16 +24,22 @@ impl Cell {
     /// Open-circuit voltage at a state of charge, V (linear between the table's points, held
     /// beyond its ends).
     pub fn ocv(&self, soc: f64) -> f64 {
+        self.ocv_and_slope(soc).0
+    }
+
+    /// Open-circuit voltage, V, and its slope in the state of charge, V (0 beyond the ends).
+    pub fn ocv_and_slope(&self, soc: f64) -> (f64, f64) {
         let t = &self.ocv;
         let i = t.partition_point(|p| p.0 < soc);
         if i == 0 {
-            return t[0].1;
+            return (t[0].1, 0.0);
         }
         if i == t.len() {
-            return t[t.len() - 1].1;
+            return (t[t.len() - 1].1, 0.0);
         }
         let ((s0, v0), (s1, v1)) = (t[i - 1], t[i]);
-        v0 + (v1 - v0) * (soc - s0) / (s1 - s0)
+        let slope = (v1 - v0) / (s1 - s0);
+        (v0 + slope * (soc - s0), slope)
     }
 
     /// The state of charge below which `share` of the full cell's energy lies (the OCV integral
@@ -134,15 +140,23 @@ impl Pack {
     /// the smaller root I = (V_oc - sqrt(V_oc^2 - 4 R P)) / 2R; beyond P = V_oc^2 / 4R no current
     /// delivers it (`LIMIT_POWER`, and the current of the maximum-power point is reported).
     pub fn at(&self, soc: f64, power: f64) -> PackPoint {
-        let (v, r) = (self.ocv(soc), self.resistance());
+        self.solve(soc, power).point
+    }
+
+    /// `at`, with the current's derivative in the state of charge: differentiating
+    /// P = V_oc I - R I^2 at constant P gives dI/dsoc = -I dV_oc/dsoc / (V_oc - 2 R I).
+    pub fn solve(&self, soc: f64, power: f64) -> Solved {
+        let (v, slope) = self.cell.ocv_and_slope(soc);
+        let (v, dv, r) = (v * self.series as f64, slope * self.series as f64, self.resistance());
         let disc = v * v - 4.0 * r * power.max(0.0);
         let mut limits = 0;
-        let current = if disc >= 0.0 {
+        let (current, di_dsoc) = if disc >= 0.0 {
             // The product form keeps every digit at small power: 2P / (V + sqrt(disc)).
-            2.0 * power.max(0.0) / (v + disc.sqrt())
+            let i = 2.0 * power.max(0.0) / (v + disc.sqrt());
+            (i, -i * dv / (v - 2.0 * r * i))
         } else {
             limits |= LIMIT_POWER;
-            v / (2.0 * r)
+            (v / (2.0 * r), 0.0)
         };
         let voltage = v - r * current;
         // Rated currents refer to the new cell's capacity: ageing does not tighten them.
@@ -158,35 +172,54 @@ impl Pack {
         if voltage / (self.series as f64) < self.cell.min_voltage {
             limits |= LIMIT_VOLTAGE;
         }
-        PackPoint { soc, voltage, current, c_rate, limits }
+        Solved { point: PackPoint { soc, voltage, current, c_rate, limits }, di_dsoc }
     }
 
-    /// Discharges along a power series, in order: `steps` of (duration to the next point, s;
-    /// power at this point, W). The state of charge falls by the charge drawn, the current
-    /// integrated by Heun's rule (trapezoidal, with the end current at the predicted state).
-    /// Returns the state at each point and the one after the last step.
+    /// Discharges along a power series, in order: `steps` of (duration, s; power at the step's
+    /// start, W; power at its end, W), each start power the previous end's (`Pack::advance`).
+    /// Returns the state at each step's start and the one after the last step.
     pub fn discharge(&self, soc0: f64, steps: impl IntoIterator<Item = (f64, f64, f64)>) -> Discharge {
         let mut soc = soc0;
         let mut out = Discharge { points: Vec::new(), ohmic: 0.0, end_soc: soc0 };
-        // Each step: (duration, power at its start, power at its end).
+        let mut a: Option<Solved> = None;
+        let mut sens = 1.0;
         for (dt, p0, p1) in steps {
-            out.points.push(self.step(&mut soc, dt, p0, p1, &mut out.ohmic));
+            let start = a.unwrap_or_else(|| self.solve(soc, p0));
+            out.points.push(start.point);
+            a = Some(self.advance(&start, &mut soc, dt, p1, &mut out.ohmic, &mut sens));
         }
         out.end_soc = soc;
         out
     }
 
-    /// One step of `dt` seconds from power `p0` to `p1` W by Heun's rule: the charge falls by the
-    /// mean of the start current and the end current at the predicted state, and the ohmic loss
-    /// (J) is added to `ohmic`. Returns the state at the step's start.
-    pub fn step(&self, soc: &mut f64, dt: f64, p0: f64, p1: f64, ohmic: &mut f64) -> PackPoint {
+    /// One step of `dt` seconds from `a` (the pack at the step's start) to power `p1` W at its
+    /// end, by Heun's rule: the charge falls by the mean of the start current and the end current
+    /// at the predicted state, and the ohmic loss (J) is added to `ohmic`. The end evaluation is
+    /// returned as the next step's start (one quadratic solve per step): its charge is the
+    /// corrected one, its current and voltage those at the predicted charge, a difference of
+    /// second order in `dt`. `sens`, a derivative of the charge carried along the discharge, is
+    /// multiplied by d soc_end / d soc_start of the step.
+    pub fn advance(&self, a: &Solved, soc: &mut f64, dt: f64, p1: f64, ohmic: &mut f64, sens: &mut f64) -> Solved {
         let q = self.capacity();
-        let a = self.at(*soc, p0);
-        let b = self.at(*soc - a.current * dt / q, p1);
-        *ohmic += 0.5 * (a.current * a.current + b.current * b.current) * self.resistance() * dt;
-        *soc -= 0.5 * (a.current + b.current) * dt / q;
-        a
+        let mut b = self.solve(*soc - a.point.current * dt / q, p1);
+        *ohmic += 0.5 * (a.point.current.powi(2) + b.point.current.powi(2)) * self.resistance() * dt;
+        *soc -= 0.5 * (a.point.current + b.point.current) * dt / q;
+        *sens *= 1.0 - 0.5 * (a.di_dsoc + b.di_dsoc) * dt / q;
+        b.point.soc = *soc;
+        b.point.limits &= !LIMIT_SOC;
+        if *soc < self.min_soc - 1e-12 {
+            b.point.limits |= LIMIT_SOC;
+        }
+        b
     }
+}
+
+/// The pack at one instant, with the derivative of its current in the state of charge.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Solved {
+    pub point: PackPoint,
+    /// dI/dsoc, A per unit of state of charge.
+    pub di_dsoc: f64,
 }
 
 impl Pack {
@@ -244,6 +277,30 @@ mod tests {
         assert!((d.ohmic - i * i * r * 1000.0).abs() < 1e-6 * d.ohmic);
         assert!((d.points[0].voltage * d.points[0].current - power).abs() < 1e-6 * power, "delivers P");
         assert!((d.points[0].c_rate - i / 76.0 / 4.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn one_solve_per_step_is_second_order_and_carries_its_derivative() {
+        // A sloped curve (3.0 V empty to 4.2 V full), 600 kW for 1000 s. Halving the step cuts
+        // the error against a 1 ms reference by about four (second order).
+        let c = Cell { ocv: vec![(0.0, 3.0), (1.0, 4.2)], ..flat_cell(0.0) };
+        let p = pack(c);
+        let end = |soc0: f64, dt: f64| {
+            let n = (1000.0 / dt).round() as usize;
+            p.discharge(soc0, (0..n).map(|_| (dt, 600e3, 600e3))).end_soc
+        };
+        let reference = end(1.0, 1e-3);
+        let (e1, e2) = ((end(1.0, 20.0) - reference).abs(), (end(1.0, 10.0) - reference).abs());
+        assert!(e1 > 0.0 && (e1 / e2 - 4.0).abs() < 0.5, "error ratio {}", e1 / e2);
+        // The carried derivative d soc_end / d soc_0 against a central difference: the product
+        // of the steps' mean factors, good to the step's error (it only steers Newton's method).
+        let (mut soc, mut ohmic, mut sens) = (0.9, 0.0, 1.0);
+        let mut a = p.solve(soc, 600e3);
+        for _ in 0..1000 {
+            a = p.advance(&a, &mut soc, 1.0, 600e3, &mut ohmic, &mut sens);
+        }
+        let fd = (end(0.9 + 1e-6, 1.0) - end(0.9 - 1e-6, 1.0)) / 2e-6;
+        assert!(sens > 1.0 && (sens / fd - 1.0).abs() < 1e-4, "{sens} against {fd}");
     }
 
     #[test]
