@@ -317,12 +317,16 @@ pub fn list_plots(dir: &Path) -> Vec<String> {
 fn reason(r: &CaseResult) -> String {
     match &r.outcome {
         Outcome::Invalid { error } => error.clone(),
-        Outcome::Flown { results, .. } => results
-            .iter()
-            .filter(|m| m.status == Status::Failed)
-            .map(|m| m.reason.clone())
-            .collect::<Vec<_>>()
-            .join("; "),
+        Outcome::Flown { results, .. } => {
+            // A reason both missions share (a pack's verdict covers the pair) is said once.
+            let mut reasons: Vec<&str> = Vec::new();
+            for m in results.iter().filter(|m| m.status == Status::Failed) {
+                if !reasons.contains(&m.reason.as_str()) {
+                    reasons.push(&m.reason);
+                }
+            }
+            reasons.join("; ")
+        }
     }
 }
 

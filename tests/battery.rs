@@ -22,6 +22,19 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// The scratch catalog's cell without its thermal model: the electrical limits alone. (With it,
+/// the 200s18p pack of the tests below overheats first: at about 10C each cell makes some 30 W
+/// of Joule heat, 0.4 K/s, and passes 60 degC 113.6 s into the main mission's climb.)
+fn electrical_only(dir: &Path) {
+    let f = dir.join("cells/molicel-p42a.toml");
+    let text = std::fs::read_to_string(&f).unwrap();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with("heat_capacity_j_per_k") && !l.starts_with("max_temperature_c"))
+        .collect();
+    std::fs::write(&f, kept.join("\n")).unwrap();
+}
+
 /// S4-like with a P42A pack of `parallel` strings and no stated energy (the pack's is used).
 fn s4_pack(parallel: u32) -> String {
     std::fs::read_to_string("catalog/s4-like-p42a.toml")
@@ -52,6 +65,7 @@ fn a_pack_too_small_for_the_landing_fails_at_the_landing_naming_limit_and_time()
     // 4.19 to about 3.3 V per cell, so the same hover-like power needs 25 % more current, past
     // the continuous C-rate: the mission fails in the landing, and says when.
     let dir = scratch("small");
+    electrical_only(&dir);
     std::fs::write(dir.join("small.toml"), s4_pack(18)).unwrap();
     let (code, _, err) = run(&dir, "small");
     assert_eq!(code, 3, "{err}");
@@ -123,6 +137,24 @@ fn bad_packs_are_refused_with_file_field_reason() {
     std::fs::copy("catalog/cells/molicel-p42a-ocv.csv", dir.join("cells/molicel-p42a-ocv.csv")).unwrap();
     let err = check(&dir, "disagree", &format!("battery_energy_kwh = 200\n{good}"));
     assert!(err.contains("disagree.toml: battery_energy_kwh: 200 kWh disagrees with [battery]"), "{err}");
+    // Thermal settings without the cell's heat capacity, and a take-off above the maximum.
+    let battery = |extra: &str| good.replace("[battery]\n", &format!("[battery]\n{extra}"));
+    let cell = std::fs::read_to_string("catalog/cells/molicel-p42a.toml").unwrap();
+    let warm = cell.lines().filter(|l| !l.starts_with("heat_capacity_j_per_k")).collect::<Vec<_>>().join("\n");
+    std::fs::write(dir.join("cells/molicel-p42a.toml"), warm).unwrap();
+    let err = check(&dir, "noheat", &good);
+    assert!(
+        err.contains("noheat.toml: battery.cell.max_temperature_c: needs battery.cell.heat_capacity_j_per_k"),
+        "{err}"
+    );
+    std::fs::write(dir.join("cells/molicel-p42a.toml"), cell).unwrap();
+    let err = check(&dir, "toohot", &battery("initial_temperature_c = 70\n"));
+    assert!(
+        err.contains("toohot.toml: battery.initial_temperature_c: 70 degC is above the cell's max_temperature_c"),
+        "{err}"
+    );
+    let err = check(&dir, "coldsink", &battery("cooling_w_per_k = -1\n"));
+    assert!(err.contains("coldsink.toml: battery.cooling_w_per_k: must be within"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -192,8 +224,9 @@ fn a_peak_rating_allows_its_seconds_above_the_continuous_rate() {
     // starts above 10.7C and fails when the rating's seconds have passed: at t = 2.0 s for a
     // 2 s rating, at t = 29.9 s (the last step within 30 s) for a 30 s one.
     let dir = scratch("peak");
+    electrical_only(&dir);
     std::fs::write(dir.join("small.toml"), s4_pack(18)).unwrap();
-    let cell = std::fs::read_to_string("catalog/cells/molicel-p42a.toml").unwrap();
+    let cell = std::fs::read_to_string(dir.join("cells/molicel-p42a.toml")).unwrap();
     for (seconds, expect) in [
         (2, "c_rate in hover_climb at t = 2.0 s of the reserve mission"),
         (30, "c_rate in transition_climb at t = 29.9 s of the reserve mission"),
@@ -218,4 +251,67 @@ fn a_peak_rating_allows_its_seconds_above_the_continuous_rate() {
         String::from_utf8_lossy(&o.stderr)
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_hot_pack_heats_by_its_ohmic_loss_and_binds_on_temperature() {
+    // The shipped S4-like pack with the cell's lumped thermal model (73.5 J/K per cell, 60 degC
+    // maximum) and no cooling. Adiabatic, the cells warm by exactly the ohmic loss over their heat
+    // capacity: T_landing = T_0 + (E_main + E_reserve) / (10,200 cells x 73.5 J/K), about 21 K
+    // from 25 degC (ohmic 3.2 + 1.2 kWh), so the floor binds. From a 40 degC day the same flight
+    // would pass 60 degC: the temperature binds first, and the range the pack allows is shorter.
+    let dir = scratch("hot");
+    let text = std::fs::read_to_string("catalog/s4-like-p42a.toml").unwrap();
+    let f = |v: &str, i: usize| run_summary(&dir, &text, v, i);
+    let (range, limit, ohmic, peak) = f("", 0);
+    let (_, _, ohmic_res, peak_res) = f("", 1);
+    assert_eq!(limit, "soc_floor");
+    let rise = (ohmic + ohmic_res) * 3.6e6 / (200.0 * 51.0 * 73.5);
+    assert!((peak_res - (25.0 + rise)).abs() < 1e-6, "{peak_res} against {}", 25.0 + rise);
+    assert!(peak < peak_res && peak_res < 60.0);
+    let (hot_range, hot_limit, _, _) = f("ambient_c = 40\n", 0);
+    let (_, _, _, hot_peak) = f("ambient_c = 40\n", 1);
+    assert_eq!(hot_limit, "temperature");
+    assert!(hot_range < range - 5.0, "{hot_range} km against {range} km");
+    assert!(hot_peak <= 60.0 && hot_peak > 59.9, "{hot_peak} degC at the range found");
+    // Cooling (0.2 W/K per cell, a cooled pack) brings the floor back.
+    let (_, cooled_limit, _, _) = f("ambient_c = 40\ncooling_w_per_k = 0.2\n", 0);
+    assert_eq!(cooled_limit, "soc_floor");
+    // The 200s18p pack of the landing test, thermal model on: at about 10C each cell makes some
+    // 30 W (I^2 R with 45 A and 15 mOhm), 0.4 K/s, so it passes 60 degC in the take-off's climb,
+    // before its landing could meet the C-rate.
+    std::fs::write(dir.join("small.toml"), s4_pack(18)).unwrap();
+    let (code, _, err) = run(&dir, "small");
+    assert_eq!(code, 3, "{err}");
+    assert!(
+        err.contains("pack: temperature in transition_climb at t = ") && err.contains("of the main mission"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Flies `text` with `extra` added to its `[battery]` table: (battery range km, binding limit,
+/// ohmic loss kWh, peak cell temperature degC) of summary row `row` (0 main, 1 reserve).
+fn run_summary(dir: &Path, text: &str, extra: &str, row: usize) -> (f64, String, f64, f64) {
+    let body = text.replace("[battery]\n", &format!("[battery]\n{extra}"));
+    std::fs::write(dir.join("hot.toml"), body).unwrap();
+    let _ = std::fs::remove_dir_all(dir.join("out"));
+    let (code, _, err) = run(dir, "hot");
+    assert!(code == 0 || code == 3, "{err}");
+    let file = std::fs::File::open(dir.join("out/summary.parquet")).unwrap();
+    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap().build().unwrap();
+    let batch = reader.map(|b| b.unwrap()).next().unwrap();
+    use arrow::array::Array;
+    let num = |n: &str| {
+        let c = batch.column_by_name(n).unwrap().as_any().downcast_ref::<arrow::array::Float64Array>().unwrap();
+        if c.is_null(row) {
+            f64::NAN
+        } else {
+            c.value(row)
+        }
+    };
+    let limit = arrow::compute::cast(batch.column_by_name("binding_limit").unwrap(), &arrow::datatypes::DataType::Utf8)
+        .unwrap();
+    let limit = arrow::array::cast::AsArray::as_string::<i32>(limit.as_ref()).value(row).to_string();
+    (num("battery_range_km"), limit, num("ohmic_loss_kwh"), num("peak_cell_temperature_c"))
 }

@@ -5,7 +5,7 @@ pub mod spec;
 
 use crate::mission::plan::Landing;
 use crate::physics::airfoil::{viterna_cd_max, Polar, PolarPoint};
-use crate::physics::battery::{Cell, Pack};
+use crate::physics::battery::{Cell, Pack, Thermal};
 use crate::physics::rotor::{tip_speed, OperatingPoint, Rotor, RotorPower, SpeedLaw, TipSpeedMode};
 use crate::physics::trim::{GroupGeometry, Layout, Role, MAX_UNKNOWNS};
 use crate::physics::wing::Wing;
@@ -442,7 +442,55 @@ fn pack(path: &Path, b: &spec::BatterySpec) -> Result<Pack, (String, String)> {
         (None, Some(_)) => return Err(("battery.cell.peak_c".into(), "missing field (peak_s needs its rate)".into())),
     };
     let cell = Cell { capacity: capacity * 3600.0, resistance: resistance * 1e-3, ocv, max_c, peak, min_voltage };
-    Ok(Pack { cell, series: b.series, parallel: b.parallel, health, min_soc, initial_soc })
+    let thermal = thermal(b)?;
+    Ok(Pack { cell, series: b.series, parallel: b.parallel, health, min_soc, initial_soc, thermal })
+}
+
+/// The cells' lumped thermal model: on when the cell gives its heat capacity.
+fn thermal(b: &spec::BatterySpec) -> Result<Option<Thermal>, (String, String)> {
+    const KELVIN: f64 = 273.15;
+    let c = &b.cell;
+    let Some(capacity) = c.heat_capacity_j_per_k else {
+        for (field, given) in [
+            ("battery.cell.max_temperature_c", c.max_temperature_c.is_some()),
+            ("battery.cooling_w_per_k", b.cooling_w_per_k.is_some()),
+            ("battery.ambient_c", b.ambient_c.is_some()),
+            ("battery.initial_temperature_c", b.initial_temperature_c.is_some()),
+        ] {
+            if given {
+                return Err((field.into(), "needs battery.cell.heat_capacity_j_per_k (the thermal model)".into()));
+            }
+        }
+        return Ok(None);
+    };
+    let capacity = positive("battery.cell.heat_capacity_j_per_k", capacity)?;
+    within("battery.cell.heat_capacity_j_per_k", capacity, 0.1, 1e6, "a cell's heat capacity")?;
+    let max = c.max_temperature_c.ok_or_else(|| {
+        ("battery.cell.max_temperature_c".to_string(), "missing field (the thermal model needs it)".into())
+    })?;
+    let max = within("battery.cell.max_temperature_c", max, -40.0, 200.0, "a cell temperature")?;
+    let conductance = within("battery.cooling_w_per_k", b.cooling_w_per_k.unwrap_or(0.0), 0.0, 1e4, "W/K per cell")?;
+    let ambient = within("battery.ambient_c", b.ambient_c.unwrap_or(25.0), -60.0, 80.0, "an ambient temperature")?;
+    let initial = within(
+        "battery.initial_temperature_c",
+        b.initial_temperature_c.unwrap_or(ambient),
+        -60.0,
+        200.0,
+        "a cell temperature",
+    )?;
+    if initial > max {
+        return Err((
+            "battery.initial_temperature_c".into(),
+            format!("{initial} degC is above the cell's max_temperature_c ({max} degC)"),
+        ));
+    }
+    Ok(Some(Thermal {
+        heat_capacity: capacity,
+        conductance,
+        ambient: ambient + KELVIN,
+        initial: initial + KELVIN,
+        max: max + KELVIN,
+    }))
 }
 
 /// Reads an OCV curve, CSV `soc,ocv_v`: state of charge from 0 to 1, both strictly increasing.

@@ -60,6 +60,13 @@ pub struct BatterySpec {
     /// State of charge at take-off (default 1).
     #[serde(default = "one")]
     pub initial_soc: f64,
+    /// Heat each cell rejects per kelvin above the ambient, W/K (the cooling system seen from a
+    /// cell); with a cell's `heat_capacity_j_per_k`, default 0: adiabatic, no credit for cooling.
+    pub cooling_w_per_k: Option<f64>,
+    /// Ambient (coolant) temperature, degC (default 25, the datasheets' rating temperature).
+    pub ambient_c: Option<f64>,
+    /// Cell temperature at take-off, degC (default the ambient).
+    pub initial_temperature_c: Option<f64>,
 }
 
 fn one() -> f64 {
@@ -81,6 +88,11 @@ pub struct CellSpec {
     pub peak_s: Option<f64>,
     pub min_voltage_v: f64,
     pub mass_g: Option<f64>,
+    /// Heat capacity of one cell, J/K: given, the cells' temperature is modelled (with
+    /// `max_temperature_c`).
+    pub heat_capacity_j_per_k: Option<f64>,
+    /// Highest cell temperature in discharge, degC.
+    pub max_temperature_c: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

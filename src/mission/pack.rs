@@ -5,7 +5,7 @@
 
 use super::fly::SegmentResult;
 use super::plan::{ReserveCruise, SegmentKind};
-use crate::physics::battery::{limit_names, Pack, PackPoint, LIMIT_SOC};
+use crate::physics::battery::{limit_names, Pack, PackPoint, State, LIMIT_SOC};
 
 /// Longest step of the pack's integration through a steady cruise, s.
 const CRUISE_STEP_S: f64 = 10.0;
@@ -20,6 +20,8 @@ pub struct PackSummary {
     pub min_voltage: f64,
     /// Energy lost in the pack's resistance, J.
     pub ohmic: f64,
+    /// Highest cell temperature, K (0 without a thermal model).
+    pub peak_temperature: f64,
 }
 
 /// The first limit a mission meets.
@@ -60,7 +62,7 @@ struct Pass {
 /// A pass stopped at the main cruise: what comes before it does not depend on the cruise.
 #[derive(Clone)]
 struct Resume {
-    soc: f64,
+    state: State,
     /// Seconds spent above the continuous rate when stopped.
     above: f64,
     t0: f64,
@@ -100,12 +102,11 @@ fn pass(
         summaries: [PackSummary::default(); 2],
         points: [Vec::new(), Vec::new()],
     };
-    let (mut soc, mut out, start, t_start, mut above) = match from {
-        Some(f) => (f.soc, f.out.clone(), f.next, f.t0, f.above),
-        None => (pack.initial_soc, fresh(), 0, 0.0, 0.0),
+    // `sens` is d soc / d cruise_s: nothing before the main cruise depends on it.
+    let (mut st, mut out, start, t_start, mut above) = match from {
+        Some(f) => (f.state, f.out.clone(), f.next, f.t0, f.above),
+        None => (pack.start(), fresh(), 0, 0.0, 0.0),
     };
-    // d soc / d cruise_s: nothing before the main cruise depends on it.
-    let mut sens = 0.0;
     // An energy rule flies no reserve mission: the main landing keeps the floor.
     let flown = if matches!(reserve, ReserveCruise::EnergyLeft(_)) { 1 } else { 2 };
     for (mi, segments) in missions.iter().enumerate().take(flown) {
@@ -116,7 +117,7 @@ fn pass(
         let mut t0 = if resumed { t_start } else { 0.0 };
         for (si, s) in segments.iter().enumerate().skip(if mi == 0 { start } else { 0 }) {
             if stop && mi == 0 && s.kind == SegmentKind::Cruise {
-                return Err(Box::new(Resume { soc, above, t0, next: si, out }));
+                return Err(Box::new(Resume { state: st, above, t0, next: si, out }));
             }
             let sum = &mut out.summaries[mi];
             let violation = &mut out.violation;
@@ -125,6 +126,7 @@ fn pass(
             let mut note = |p: &PackPoint, t: f64, keep: bool| {
                 sum.peak_c_rate = sum.peak_c_rate.max(p.c_rate);
                 sum.min_voltage = sum.min_voltage.min(p.voltage);
+                sum.peak_temperature = sum.peak_temperature.max(p.temperature);
                 if p.limits != 0 && violation.is_none() {
                     *violation = Some(Limit { names: limit_names(p.limits).join("+"), mission: mi, segment: kind, t });
                 }
@@ -144,52 +146,53 @@ fn pass(
                 }
             };
             let tr = &s.trace;
-            let mut ohmic = 0.0;
+            let ohmic = st.ohmic;
             if s.kind == SegmentKind::Cruise {
                 // The main cruise, and under the paper rule the reserve's, grow with `cruise_s`.
-                let (duration, grows) = match mi {
-                    0 => (cruise_s, 1.0),
-                    _ => (reserve.duration(cruise_s), reserve.duration(1.0)),
+                let (duration, grows) = match (mi, reserve) {
+                    (0, _) => (cruise_s, 1.0),
+                    (_, ReserveCruise::Fraction(f)) => (reserve.duration(cruise_s), f),
+                    _ => (reserve.duration(cruise_s), 0.0),
                 };
                 let p = tr.power[0] / eta;
                 let n = (duration / CRUISE_STEP_S).ceil().max(1.0) as usize;
                 let h = duration / n as f64;
                 // Two rows, as the traces hold a steady cruise: its start and its end.
-                let mut a = pack.solve(soc, p);
+                let mut a = pack.solve_at(&st, p);
                 for i in 0..n {
                     over(&mut a.point, h);
                     note(&a.point, t0 + i as f64 * h, i == 0);
-                    a = pack.advance(&a, &mut soc, h, p, &mut ohmic, &mut sens);
+                    a = pack.advance(&a, &mut st, h, p);
                 }
                 note(&a.point, t0 + duration, true);
-                sens -= grows * a.point.current / pack.capacity();
+                st.sens -= grows * a.point.current / pack.capacity();
                 t0 += duration;
             } else if !tr.is_empty() {
-                let mut a = pack.solve(soc, tr.power[0] / eta);
+                let mut a = pack.solve_at(&st, tr.power[0] / eta);
                 for k in 0..tr.len() - 1 {
                     let dt = tr.t[k + 1] - tr.t[k];
                     over(&mut a.point, dt);
                     note(&a.point, t0 + tr.t[k], true);
-                    a = pack.advance(&a, &mut soc, dt, tr.power[k + 1] / eta, &mut ohmic, &mut sens);
+                    a = pack.advance(&a, &mut st, dt, tr.power[k + 1] / eta);
                 }
                 note(&a.point, t0 + tr.t[tr.len() - 1], true);
                 t0 += s.duration;
             } else {
                 t0 += s.duration;
             }
-            out.summaries[mi].ohmic += ohmic;
+            out.summaries[mi].ohmic += st.ohmic - ohmic;
             if record {
                 out.points[mi].push(pts);
             }
         }
-        out.summaries[mi].landing_soc = soc;
+        out.summaries[mi].landing_soc = st.soc;
         // The floor holds at landing too (the last point already notes it when passed).
-        if soc < floor(pack, reserve, mi) && out.violation.is_none() {
+        if st.soc < floor(pack, reserve, mi) && out.violation.is_none() {
             let last = segments.last().map_or(SegmentKind::HoverDescent, |s| s.kind);
             out.violation = Some(Limit { names: limit_names(LIMIT_SOC).join("+"), mission: mi, segment: last, t: t0 });
         }
     }
-    out.slope = sens;
+    out.slope = st.sens;
     Ok(out)
 }
 
@@ -266,10 +269,28 @@ pub fn fly(
         }
         x = next;
     }
-    let Some((mut ok, mut rec)) = lo else {
-        // Even no cruise lands below the floor.
-        return infeasible(at(0.0));
+    // Should the search stop short, bisection on the margin finishes it.
+    let mut lo = match lo {
+        Some(l) => l,
+        None => match hi.as_ref().is_some_and(|h| h.0 == 0.0) {
+            // Even no cruise lands below the floor.
+            true => return infeasible(hi.expect("checked").1),
+            false => (0.0, at(0.0)),
+        },
     };
+    if margin(&lo.1) < 0.0 {
+        return infeasible(lo.1);
+    }
+    while let Some(h) = hi.as_ref().filter(|h| h.0 - lo.0 > TOL) {
+        let mid = 0.5 * (lo.0 + h.0);
+        let p = at(mid);
+        if margin(&p) >= 0.0 {
+            lo = (mid, p);
+        } else {
+            hi = Some((mid, p));
+        }
+    }
+    let (mut ok, mut rec) = lo;
     let mut beyond = hi.map(|h| h.1);
     // Another limit may bind before the floor: bisect on feasibility below.
     if rec.violation.is_some() {

@@ -144,7 +144,15 @@ impl Builder<'_> {
             .float("landing_soc", "1", rows.iter().map(|x| x.m.and_then(|m| m.pack).map(|p| p.landing_soc)))
             .float("peak_c_rate", "1/h", rows.iter().map(|x| x.m.and_then(|m| m.pack).map(|p| p.peak_c_rate)))
             .float("min_pack_voltage_v", "V", rows.iter().map(|x| x.m.and_then(|m| m.pack).map(|p| p.min_voltage)))
-            .float("ohmic_loss_kwh", "kWh", rows.iter().map(|x| x.m.and_then(|m| m.pack).map(|p| p.ohmic / 3.6e6)));
+            .float("ohmic_loss_kwh", "kWh", rows.iter().map(|x| x.m.and_then(|m| m.pack).map(|p| p.ohmic / 3.6e6)))
+            // Null without a thermal model (its temperature is 0 K).
+            .float(
+                "peak_cell_temperature_c",
+                "degC",
+                rows.iter().map(|x| {
+                    x.m.and_then(|m| m.pack).filter(|p| p.peak_temperature > 0.0).map(|p| p.peak_temperature - 273.15)
+                }),
+            );
         // The preset's citation where the run names one and the case does not sweep the rule.
         let label = |r: &CaseResult, m: &MissionResult| {
             let swept =
@@ -254,6 +262,11 @@ impl Builder<'_> {
             .dense("pack_voltage_v", "V", v(&|s| s.pack().map_or(f64::NAN, |p| p.voltage)))
             .dense("pack_current_a", "A", v(&|s| s.pack().map_or(f64::NAN, |p| p.current)))
             .dense("c_rate", "1/h", v(&|s| s.pack().map_or(f64::NAN, |p| p.c_rate)))
+            .dense(
+                "cell_temperature_c",
+                "degC",
+                v(&|s| s.pack().filter(|p| p.temperature > 0.0).map_or(f64::NAN, |p| p.temperature - 273.15)),
+            )
             .uint("flags", steps.iter().map(|s| Some(tr(s).flags[s.i])));
         c
     }

@@ -81,6 +81,49 @@ pub struct Pack {
     pub min_soc: f64,
     /// State of charge at take-off.
     pub initial_soc: f64,
+    /// The cells' lumped temperature, if modelled.
+    pub thermal: Option<Thermal>,
+}
+
+/// A lumped thermal model of one cell (every cell alike): C dT/dt = I^2 R - G (T - T_a), the
+/// cell's Joule heat against its conductance to a coolant or the air at T_a (Bernardi, Pawlikowski
+/// and Newman, J. Electrochem. Soc. 132, 1985, with the reversible heat left out). Kelvin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Thermal {
+    /// Heat capacity of a cell, J/K.
+    pub heat_capacity: f64,
+    /// Heat rejected per kelvin above the ambient, per cell, W/K (0: adiabatic).
+    pub conductance: f64,
+    /// Ambient (coolant) temperature, K.
+    pub ambient: f64,
+    /// Temperature at take-off, K.
+    pub initial: f64,
+    /// Highest temperature the cell may reach, K.
+    pub max: f64,
+}
+
+impl Thermal {
+    /// The temperature after `dt` s from `t0` with `heat` J of Joule heat spread evenly over the
+    /// step: the exact solution of the linear equation, T_a + w/G + (T0 - T_a - w/G) e^(-G dt/C).
+    pub fn after(&self, t0: f64, heat: f64, dt: f64) -> f64 {
+        if self.conductance <= 0.0 || dt <= 0.0 {
+            return t0 + heat / self.heat_capacity;
+        }
+        let settled = self.ambient + heat / dt / self.conductance;
+        settled + (t0 - settled) * (-self.conductance * dt / self.heat_capacity).exp()
+    }
+}
+
+/// What a discharge carries from step to step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct State {
+    pub soc: f64,
+    /// Cell temperature, K (0 without a thermal model).
+    pub temperature: f64,
+    /// Energy lost in the internal resistance so far, J.
+    pub ohmic: f64,
+    /// A derivative of the charge carried along (d soc / d whatever it was seeded with).
+    pub sens: f64,
 }
 
 /// What the pack is doing at one instant.
@@ -93,6 +136,8 @@ pub struct PackPoint {
     pub current: f64,
     /// Cell current over cell capacity, per hour.
     pub c_rate: f64,
+    /// Cell temperature, K (0 without a thermal model).
+    pub temperature: f64,
     /// Limits this instant passes (`LIMIT_*` bits).
     pub limits: u32,
 }
@@ -105,14 +150,22 @@ pub const LIMIT_C_RATE: u32 = 2;
 pub const LIMIT_SOC: u32 = 4;
 /// The terminal cell voltage is below its cut-off.
 pub const LIMIT_VOLTAGE: u32 = 8;
+/// The cell temperature is above its maximum.
+pub const LIMIT_TEMPERATURE: u32 = 16;
 
 /// Names of limit bits, in a fixed order.
 pub fn limit_names(bits: u32) -> Vec<&'static str> {
-    [(LIMIT_POWER, "pack_power"), (LIMIT_C_RATE, "c_rate"), (LIMIT_SOC, "soc_floor"), (LIMIT_VOLTAGE, "voltage_floor")]
-        .iter()
-        .filter(|(b, _)| bits & b != 0)
-        .map(|(_, n)| *n)
-        .collect()
+    [
+        (LIMIT_POWER, "pack_power"),
+        (LIMIT_C_RATE, "c_rate"),
+        (LIMIT_SOC, "soc_floor"),
+        (LIMIT_VOLTAGE, "voltage_floor"),
+        (LIMIT_TEMPERATURE, "temperature"),
+    ]
+    .iter()
+    .filter(|(b, _)| bits & b != 0)
+    .map(|(_, n)| *n)
+    .collect()
 }
 
 impl Pack {
@@ -172,44 +225,64 @@ impl Pack {
         if voltage / (self.series as f64) < self.cell.min_voltage {
             limits |= LIMIT_VOLTAGE;
         }
-        Solved { point: PackPoint { soc, voltage, current, c_rate, limits }, di_dsoc }
+        Solved { point: PackPoint { soc, voltage, current, c_rate, temperature: 0.0, limits }, di_dsoc }
     }
 
-    /// Discharges along a power series, in order: `steps` of (duration, s; power at the step's
-    /// start, W; power at its end, W), each start power the previous end's (`Pack::advance`).
-    /// Returns the state at each step's start and the one after the last step.
-    pub fn discharge(&self, soc0: f64, steps: impl IntoIterator<Item = (f64, f64, f64)>) -> Discharge {
-        let mut soc = soc0;
-        let mut out = Discharge { points: Vec::new(), ohmic: 0.0, end_soc: soc0 };
-        let mut a: Option<Solved> = None;
-        let mut sens = 1.0;
-        for (dt, p0, p1) in steps {
-            let start = a.unwrap_or_else(|| self.solve(soc, p0));
-            out.points.push(start.point);
-            a = Some(self.advance(&start, &mut soc, dt, p1, &mut out.ohmic, &mut sens));
+    /// The state at take-off.
+    pub fn start(&self) -> State {
+        State { soc: self.initial_soc, temperature: self.thermal.map_or(0.0, |t| t.initial), ohmic: 0.0, sens: 0.0 }
+    }
+
+    /// `solve` at a state: its charge and temperature, the temperature limit checked.
+    pub fn solve_at(&self, st: &State, power: f64) -> Solved {
+        let mut a = self.solve(st.soc, power);
+        self.warm(&mut a.point, st.temperature);
+        a
+    }
+
+    fn warm(&self, p: &mut PackPoint, temperature: f64) {
+        p.temperature = temperature;
+        if self.thermal.is_some_and(|t| temperature > t.max) {
+            p.limits |= LIMIT_TEMPERATURE;
         }
-        out.end_soc = soc;
-        out
+    }
+
+    /// Discharges along a power series from `st`, in order: `steps` of (duration, s; power at
+    /// the step's start, W; power at its end, W), each start power the previous end's
+    /// (`Pack::advance`). Returns the state at each step's start and the one after the last.
+    pub fn discharge(&self, mut st: State, steps: impl IntoIterator<Item = (f64, f64, f64)>) -> Discharge {
+        let mut points = Vec::new();
+        let mut a: Option<Solved> = None;
+        for (dt, p0, p1) in steps {
+            let start = a.unwrap_or_else(|| self.solve_at(&st, p0));
+            points.push(start.point);
+            a = Some(self.advance(&start, &mut st, dt, p1));
+        }
+        Discharge { points, end: st }
     }
 
     /// One step of `dt` seconds from `a` (the pack at the step's start) to power `p1` W at its
     /// end, by Heun's rule: the charge falls by the mean of the start current and the end current
-    /// at the predicted state, and the ohmic loss (J) is added to `ohmic`. The end evaluation is
-    /// returned as the next step's start (one quadratic solve per step): its charge is the
-    /// corrected one, its current and voltage those at the predicted charge, a difference of
-    /// second order in `dt`. `sens`, a derivative of the charge carried along the discharge, is
-    /// multiplied by d soc_end / d soc_start of the step.
-    pub fn advance(&self, a: &Solved, soc: &mut f64, dt: f64, p1: f64, ohmic: &mut f64, sens: &mut f64) -> Solved {
+    /// at the predicted state; the ohmic loss (J) is added and heats the cells over the step. The
+    /// end evaluation is returned as the next step's start (one quadratic solve per step): its
+    /// charge is the corrected one, its current and voltage those at the predicted charge, a
+    /// difference of second order in `dt`. `sens` is multiplied by d soc_end / d soc_start.
+    pub fn advance(&self, a: &Solved, st: &mut State, dt: f64, p1: f64) -> Solved {
         let q = self.capacity();
-        let mut b = self.solve(*soc - a.point.current * dt / q, p1);
-        *ohmic += 0.5 * (a.point.current.powi(2) + b.point.current.powi(2)) * self.resistance() * dt;
-        *soc -= 0.5 * (a.point.current + b.point.current) * dt / q;
-        *sens *= 1.0 - 0.5 * (a.di_dsoc + b.di_dsoc) * dt / q;
-        b.point.soc = *soc;
+        let mut b = self.solve(st.soc - a.point.current * dt / q, p1);
+        let heat = 0.5 * (a.point.current.powi(2) + b.point.current.powi(2)) * self.resistance() * dt;
+        st.ohmic += heat;
+        st.soc -= 0.5 * (a.point.current + b.point.current) * dt / q;
+        st.sens *= 1.0 - 0.5 * (a.di_dsoc + b.di_dsoc) * dt / q;
+        if let Some(t) = &self.thermal {
+            st.temperature = t.after(st.temperature, heat / (self.series as f64 * self.parallel as f64), dt);
+        }
+        b.point.soc = st.soc;
         b.point.limits &= !LIMIT_SOC;
-        if *soc < self.min_soc - 1e-12 {
+        if st.soc < self.min_soc - 1e-12 {
             b.point.limits |= LIMIT_SOC;
         }
+        self.warm(&mut b.point, st.temperature);
         b
     }
 }
@@ -237,12 +310,10 @@ impl Pack {
 /// A pack's state along a discharge.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Discharge {
-    /// The state at the start of each step.
+    /// The pack at the start of each step.
     pub points: Vec<PackPoint>,
-    /// Energy lost in the internal resistance, J.
-    pub ohmic: f64,
-    /// State of charge after the last step.
-    pub end_soc: f64,
+    /// The state after the last step.
+    pub end: State,
 }
 
 #[cfg(test)]
@@ -261,7 +332,7 @@ mod tests {
     }
 
     fn pack(cell: Cell) -> Pack {
-        Pack { cell, series: 200, parallel: 76, health: 1.0, min_soc: 0.1, initial_soc: 1.0 }
+        Pack { cell, series: 200, parallel: 76, health: 1.0, min_soc: 0.1, initial_soc: 1.0, thermal: None }
     }
 
     #[test]
@@ -271,10 +342,10 @@ mod tests {
         let p = pack(flat_cell(3.6));
         let (v, r, power): (f64, f64, f64) = (720.0, 0.015 * 200.0 / 76.0, 600e3);
         let i = (v - (v * v - 4.0 * r * power).sqrt()) / (2.0 * r);
-        let d = p.discharge(1.0, (0..1000).map(|_| (1.0, power, power)));
+        let d = p.discharge(p.start(), (0..1000).map(|_| (1.0, power, power)));
         let q = 4.2 * 3600.0 * 76.0;
-        assert!((d.end_soc - (1.0 - i * 1000.0 / q)).abs() < 1e-12, "{}", d.end_soc);
-        assert!((d.ohmic - i * i * r * 1000.0).abs() < 1e-6 * d.ohmic);
+        assert!((d.end.soc - (1.0 - i * 1000.0 / q)).abs() < 1e-12, "{}", d.end.soc);
+        assert!((d.end.ohmic - i * i * r * 1000.0).abs() < 1e-6 * d.end.ohmic);
         assert!((d.points[0].voltage * d.points[0].current - power).abs() < 1e-6 * power, "delivers P");
         assert!((d.points[0].c_rate - i / 76.0 / 4.2).abs() < 1e-12);
     }
@@ -287,20 +358,44 @@ mod tests {
         let p = pack(c);
         let end = |soc0: f64, dt: f64| {
             let n = (1000.0 / dt).round() as usize;
-            p.discharge(soc0, (0..n).map(|_| (dt, 600e3, 600e3))).end_soc
+            p.discharge(State { soc: soc0, ..p.start() }, (0..n).map(|_| (dt, 600e3, 600e3))).end.soc
         };
         let reference = end(1.0, 1e-3);
         let (e1, e2) = ((end(1.0, 20.0) - reference).abs(), (end(1.0, 10.0) - reference).abs());
         assert!(e1 > 0.0 && (e1 / e2 - 4.0).abs() < 0.5, "error ratio {}", e1 / e2);
         // The carried derivative d soc_end / d soc_0 against a central difference: the product
         // of the steps' mean factors, good to the step's error (it only steers Newton's method).
-        let (mut soc, mut ohmic, mut sens) = (0.9, 0.0, 1.0);
-        let mut a = p.solve(soc, 600e3);
+        let mut st = State { soc: 0.9, sens: 1.0, ..p.start() };
+        let mut a = p.solve_at(&st, 600e3);
         for _ in 0..1000 {
-            a = p.advance(&a, &mut soc, 1.0, 600e3, &mut ohmic, &mut sens);
+            a = p.advance(&a, &mut st, 1.0, 600e3);
         }
+        let sens = st.sens;
         let fd = (end(0.9 + 1e-6, 1.0) - end(0.9 - 1e-6, 1.0)) / 2e-6;
         assert!(sens > 1.0 && (sens / fd - 1.0).abs() < 1e-4, "{sens} against {fd}");
+    }
+
+    #[test]
+    fn the_cells_warm_to_the_closed_form_and_name_the_limit() {
+        // Flat cell, constant current I: Joule heat w = I_cell^2 R per cell, so
+        // T(t) = T_a + (w/G)(1 - e^(-G t / C)) from the ambient; adiabatic, T_a + w t / C.
+        let thermal = Thermal { heat_capacity: 73.5, conductance: 0.05, ambient: 298.15, initial: 298.15, max: 333.15 };
+        let p = Pack { thermal: Some(thermal), ..pack(flat_cell(3.6)) };
+        let (v, r, power): (f64, f64, f64) = (720.0, p.resistance(), 600e3);
+        let i = (v - (v * v - 4.0 * r * power).sqrt()) / (2.0 * r);
+        let w = (i / 76.0).powi(2) * 0.015;
+        let d = p.discharge(p.start(), (0..600).map(|_| (1.0, power, power)));
+        let exact = 298.15 + w / 0.05 * (1.0 - (-0.05 * 600.0 / 73.5f64).exp());
+        assert!((d.end.temperature - exact).abs() < 1e-9, "{} against {exact}", d.end.temperature);
+        let adiabatic = Pack { thermal: Some(Thermal { conductance: 0.0, ..thermal }), ..p.clone() };
+        let d = adiabatic.discharge(adiabatic.start(), (0..600).map(|_| (1.0, power, power)));
+        assert!((d.end.temperature - (298.15 + w * 600.0 / 73.5)).abs() < 1e-9);
+        // Hot enough: the limit is named once the temperature passes 60 degC.
+        let hot = Pack { thermal: Some(Thermal { initial: 333.0, ..thermal }), ..p.clone() };
+        let d = hot.discharge(hot.start(), (0..600).map(|_| (1.0, power, power)));
+        let first = d.points.iter().position(|q| q.limits & LIMIT_TEMPERATURE != 0).expect("passes 60 degC");
+        assert!(first > 0 && d.points[first - 1].temperature <= 333.15 && d.points[first].temperature > 333.15);
+        assert_eq!(limit_names(LIMIT_TEMPERATURE), ["temperature"]);
     }
 
     #[test]
