@@ -315,3 +315,53 @@ fn run_summary(dir: &Path, text: &str, extra: &str, row: usize) -> (f64, String,
     let limit = arrow::array::cast::AsArray::as_string::<i32>(limit.as_ref()).value(row).to_string();
     (num("battery_range_km"), limit, num("ohmic_loss_kwh"), num("peak_cell_temperature_c"))
 }
+
+#[test]
+fn a_reserve_at_best_endurance_speed_flies_slowest_power_within_the_stall_margin() {
+    use evtol_mission::mission::endurance::{best_endurance_speed, level_power, STALL_MARGIN};
+    use evtol_mission::physics::atmosphere::Atmosphere;
+    // The generic aircraft at the reserve's 152.4 m. Its stall speed is where the wing, at its
+    // section's stall angle, lifts the weight less the pusher's share: by hand,
+    // V_s = sqrt(2 m g / (rho S cl_max)) within the few per cent the pusher's tilted thrust adds.
+    let a = evtol_mission::catalog::load(Path::new("catalog/generic-tilt.toml")).unwrap();
+    let atm = Atmosphere::PaperConstant;
+    let e = best_endurance_speed(&a, 152.4, atm, 70.0).expect("the generic aircraft flies wing-borne");
+    let rho = atm.density(152.4);
+    let cl_max = a.wing.polar.coefficients(a.wing.polar.stall_alpha()).0;
+    let by_hand = (2.0 * a.mass * evtol_mission::physics::G / (rho * a.wing.area * cl_max)).sqrt();
+    assert!(e.stall_speed < by_hand && e.stall_speed > 0.95 * by_hand, "{} against {by_hand}", e.stall_speed);
+    // Power still falls towards the stall (these wings are sized for cruise), so the margin
+    // binds: the best-endurance speed is 1.3 V_s, and no faster allowed speed draws less.
+    assert!(level_power(&a, 152.4, atm, e.stall_speed - 0.01).is_none(), "no trim below stall");
+    assert!((e.speed - STALL_MARGIN * e.stall_speed).abs() < 2e-3, "{e:?}");
+    for v in [e.speed + 0.5, e.speed + 5.0, 70.0] {
+        assert!(level_power(&a, 152.4, atm, v).unwrap() > e.power, "{v} m/s");
+    }
+    // A 20-minute reserve at that speed: 1,200 s of cruise at e.speed, and the main range keeps
+    // the energy budget of Eq. 36 with the reserve's power at its speed.
+    let (dir, plan) =
+        reserve_plan("endurance", "[\"generic-tilt\"]", "rule = \"time\"\nminutes = 20\nspeed = \"best_endurance\"");
+    let evtol_mission::pipeline::Outcome::Flown { results, .. } = plan.evaluate_case(&plan.cases[0]).outcome else {
+        panic!()
+    };
+    let (main, res) = (&results[0], &results[1]);
+    assert!((res.cruise_speed - e.speed).abs() < 1e-9 && (res.range - 1200.0 * e.speed).abs() < 1e-6);
+    let budget =
+        (a.battery_energy - main.noncruise_energy - res.noncruise_energy - res.drawn(res.cruise_rotor_power) * 1200.0)
+            / main.drawn(main.cruise_rotor_power)
+            * 70.0;
+    assert!((main.range_with_reserve.unwrap() - budget).abs() < 1e-6, "{:?} against {budget}", main.range_with_reserve);
+    assert!(res.reserve_rule.contains("at best-endurance speed"), "{}", res.reserve_rule);
+    // The paper's reserve is a share of the main range at its speed: a speed of its own is refused.
+    let p = dir.join("paper-speed.toml");
+    std::fs::write(&p, "aircraft = [\"generic-tilt\"]\n[reserve]\nrule = \"paper\"\nspeed = \"best_endurance\"\n")
+        .unwrap();
+    let err = evtol_mission::pipeline::Plan::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains(
+            "paper-speed.toml: reserve.speed: a reserve speed of its own applies to the time and distance rules only"
+        ),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

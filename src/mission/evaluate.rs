@@ -2,7 +2,7 @@
 //! Eq. 36, with the reserve of Table 1 (10 % of the main range, flown low). No I/O.
 
 use super::fly::{flag, fly_segment_keeping, Keep, SegmentResult};
-use super::plan::{Landing, Mission, MissionParams, ReserveCruise, SegmentKind};
+use super::plan::{Landing, Mission, MissionParams, ReserveCruise, ReserveSpeed, SegmentKind};
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
 use crate::physics::rotor::OperatingPoint;
@@ -125,6 +125,8 @@ pub struct MissionResult {
     pub binding: Option<super::pack::Limit>,
     /// The reserve rule the range with reserve keeps, in words.
     pub reserve_rule: String,
+    /// The mission's cruise speed, m/s.
+    pub cruise_speed: f64,
 }
 
 impl MissionResult {
@@ -214,6 +216,33 @@ pub fn evaluate(
         }
         false => aircraft,
     };
+    // A reserve at best-endurance speed: solved for this aircraft at the reserve's altitude.
+    let (resolved, unflyable);
+    let params = match params.reserve_rule.speed {
+        ReserveSpeed::BestEndurance => {
+            let mut p = *params;
+            let h = p.reserve.cruise_altitude_m;
+            match super::endurance::best_endurance_speed(aircraft, h, settings.atmosphere, p.cruise_speed_mps) {
+                Some(e) => {
+                    p.reserve_cruise_speed_mps = Some(e.speed);
+                    unflyable = None;
+                }
+                None => {
+                    unflyable = Some(format!(
+                        "no best-endurance speed: steady wing-borne flight at {h} m trims below stall at no speed from {:.0} to {:.0} m/s (with the 1.3 V_S margin)",
+                        0.3 * p.cruise_speed_mps,
+                        1.5 * p.cruise_speed_mps
+                    ))
+                }
+            }
+            resolved = p;
+            &resolved
+        }
+        ReserveSpeed::Cruise => {
+            unflyable = None;
+            params
+        }
+    };
     let eta = settings.basis.efficiency(aircraft);
     let fly = |mission| {
         // Segments are independent given their plans: flown in parallel, collected in order.
@@ -247,7 +276,8 @@ pub fn evaluate(
     let range = (main_cruise_energy / main_pd * v).max(0.0);
     // Keeping the reserve, Table 1's: E = E_nc,main + E_nc,res + R (P_main + f P_res) / V;
     // a time or distance rule's fixed reserve cruise T: E = E_nc,main + E_nc,res + P_res T + R P_main / V.
-    let reserve = params.reserve_rule.cruise(f, v);
+    let v_res = params.speed(Mission::Reserve);
+    let reserve = params.reserve_rule.cruise(f, v_res);
     let range_kept = match reserve {
         ReserveCruise::Fraction(f) => (energy - main_nc - res_nc) * v / (main_pd + f * res_pd),
         ReserveCruise::Seconds(t) => (energy - main_nc - res_nc - res_pd * t) * v / main_pd,
@@ -319,7 +349,11 @@ pub fn evaluate(
             battery_range: run.as_ref().filter(|_| mi == 0).map(|p| p.cruise_s * v),
             binding: run.as_ref().and_then(|p| p.binding.clone()),
             reserve_rule: params.reserve_rule.describe(f),
+            cruise_speed: params.speed(mission),
         };
+        if let Some(msg) = &unflyable {
+            r.fail(msg.clone());
+        }
         if let Some(p) = run.as_ref().filter(|p| !p.feasible) {
             let b = p.binding.as_ref().expect("an infeasible pack names its limit");
             let msg = format!(
@@ -338,7 +372,7 @@ pub fn evaluate(
         r
     };
     let main = finish(Mission::Main, main_segments, main_nc, main_pc, range, Some(range_kept));
-    let reserve_range = reserve.duration(range_kept / v) * v;
+    let reserve_range = reserve.duration(range_kept / v) * v_res;
     let reserve = finish(Mission::Reserve, res_segments, res_nc, res_pc, reserve_range, None);
     (main, reserve)
 }

@@ -99,11 +99,25 @@ pub enum ReserveKind {
     Energy,
 }
 
+/// The speed a time or distance reserve cruises at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ReserveSpeed {
+    /// The main cruise's speed (the rules' "normal cruising speed").
+    #[default]
+    Cruise,
+    /// The speed of least power in wing-borne flight at the reserve altitude, solved per
+    /// aircraft and case: an electric aircraft stays up longest there.
+    BestEndurance,
+}
+
 /// The reserve rule a run flies (`[reserve]` in a pipeline file).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ReserveRule {
     pub rule: ReserveKind,
+    /// Time and distance rules: the speed the reserve cruises at.
+    pub speed: ReserveSpeed,
     /// Time rule: minutes of reserve cruise.
     pub minutes: f64,
     /// Distance rule: km of reserve cruise.
@@ -114,12 +128,19 @@ pub struct ReserveRule {
 
 impl Default for ReserveRule {
     fn default() -> Self {
-        ReserveRule { rule: ReserveKind::Paper, minutes: 20.0, km: 20.0, energy_fraction: 0.2 }
+        ReserveRule {
+            rule: ReserveKind::Paper,
+            speed: ReserveSpeed::Cruise,
+            minutes: 20.0,
+            km: 20.0,
+            energy_fraction: 0.2,
+        }
     }
 }
 
 impl ReserveRule {
-    /// The reserve cruise: a share of the main range, or a fixed duration at cruise speed `v`, s.
+    /// The reserve cruise: a share of the main range, or a fixed duration at the reserve's cruise
+    /// speed `v`, s.
     pub fn cruise(&self, fraction: f64, v: f64) -> ReserveCruise {
         match self.rule {
             ReserveKind::Paper => ReserveCruise::Fraction(fraction),
@@ -133,11 +154,20 @@ impl ReserveRule {
     pub fn describe(&self, fraction: f64) -> String {
         match self.rule {
             ReserveKind::Paper => format!("paper: {} % of the main range", fraction * 100.0),
-            ReserveKind::Time => format!("time: {} min of cruise", self.minutes),
-            ReserveKind::Distance => format!("distance: {} km of cruise", self.km),
+            ReserveKind::Time => format!("time: {} min of cruise{}", self.minutes, self.speed_words()),
+            ReserveKind::Distance => format!("distance: {} km of cruise{}", self.km, self.speed_words()),
             ReserveKind::Energy => {
                 format!("energy: {} % left at the main landing (no reserve mission)", self.energy_fraction * 100.0)
             }
+        }
+    }
+}
+
+impl ReserveRule {
+    fn speed_words(&self) -> &'static str {
+        match self.speed {
+            ReserveSpeed::Cruise => "",
+            ReserveSpeed::BestEndurance => " at best-endurance speed",
         }
     }
 }
@@ -218,6 +248,9 @@ pub struct Leg {
 pub struct MissionParams {
     /// Cruise speed, m/s (Sec. 3.2: 70).
     pub cruise_speed_mps: f64,
+    /// The reserve's cruise speed, m/s, where not the main cruise's: a time or distance rule at
+    /// best-endurance speed sets it per aircraft (its transitions then end at it).
+    pub reserve_cruise_speed_mps: Option<f64>,
     /// Altitude of the hover segments' top, m (Table 1: 15.24).
     pub hover_altitude_m: f64,
     pub main: Leg,
@@ -244,6 +277,7 @@ impl Default for MissionParams {
     fn default() -> Self {
         MissionParams {
             cruise_speed_mps: 70.0,
+            reserve_cruise_speed_mps: None,
             hover_altitude_m: 15.24,
             main: Leg {
                 cruise_altitude_m: 457.2,
@@ -272,6 +306,14 @@ impl Default for MissionParams {
 }
 
 impl MissionParams {
+    /// The cruise speed of a mission, m/s.
+    pub fn speed(&self, mission: Mission) -> f64 {
+        match mission {
+            Mission::Main => self.cruise_speed_mps,
+            Mission::Reserve => self.reserve_cruise_speed_mps.unwrap_or(self.cruise_speed_mps),
+        }
+    }
+
     pub fn leg(&self, mission: Mission) -> &Leg {
         match mission {
             Mission::Main => &self.main,
@@ -289,6 +331,22 @@ impl MissionParams {
             }
         };
         positive("cruise_speed_mps", self.cruise_speed_mps)?;
+        if let Some(v) = self.reserve_cruise_speed_mps {
+            positive("reserve_cruise_speed_mps", v)?;
+        }
+        let speed_set = self.reserve_cruise_speed_mps.is_some() || self.reserve_rule.speed != ReserveSpeed::Cruise;
+        if speed_set && !matches!(self.reserve_rule.rule, ReserveKind::Time | ReserveKind::Distance) {
+            return Err((
+                "reserve_rule.speed".into(),
+                "a reserve speed of its own applies to the time and distance rules only (the paper's is a share of the main range at its speed)".into(),
+            ));
+        }
+        if self.reserve_cruise_speed_mps.is_some() && self.reserve_rule.speed == ReserveSpeed::BestEndurance {
+            return Err((
+                "reserve_cruise_speed_mps".into(),
+                "is solved by the best-endurance speed; set one or the other".into(),
+            ));
+        }
         positive("hover_altitude_m", self.hover_altitude_m)?;
         positive("dt_s", self.dt_s)?;
         if self.dt_s < 1e-4 {
@@ -369,7 +427,7 @@ impl MissionParams {
     /// to 460); the reserve's shorter transitions scale Table 5's `a` by the duration ratio.
     pub fn plan(&self, mission: Mission, landing: Landing) -> Vec<SegmentPlan> {
         let leg = self.leg(mission);
-        let (h0, h1, v) = (self.hover_altitude_m, leg.cruise_altitude_m, self.cruise_speed_mps);
+        let (h0, h1, v) = (self.hover_altitude_m, leg.cruise_altitude_m, self.speed(mission));
         let scale = |t: f64| t / self.main.transition_climb_s;
         let level = Attitude::Fixed(0.0);
         let climb_t = leg.transition_climb_s;

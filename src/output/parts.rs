@@ -126,6 +126,7 @@ impl Builder<'_> {
         );
         c.float("hover_power_kw", "kW", f(&|m| m.drawn(m.hover_rotor_power) / 1e3))
             .float("cruise_power_kw", "kW", f(&|m| m.drawn(m.cruise_rotor_power) / 1e3))
+            .float("cruise_speed_mps", "m/s", f(&|m| m.cruise_speed))
             .float("peak_power_kw", "kW", f(&|m| m.peak_power() / 1e3))
             .float("total_energy_kwh", "kWh", f(&|m| m.total_energy / 3.6e6))
             .float("noncruise_energy_kwh", "kWh", f(&|m| m.noncruise_energy / 3.6e6))

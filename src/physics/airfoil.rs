@@ -90,6 +90,16 @@ impl Polar {
         Ok(Polar { low: Viterna::at(first, cd_max), high: Viterna::at(last, cd_max), points, cd_max })
     }
 
+    /// The stall angle, rad: that of the highest measured lift coefficient at a positive angle
+    /// up to 35 deg (infinite if no point lies there).
+    pub fn stall_alpha(&self) -> f64 {
+        self.points
+            .iter()
+            .filter(|p| p.alpha > 0.0 && p.alpha <= 35f64.to_radians())
+            .max_by(|a, b| a.cl.total_cmp(&b.cl))
+            .map_or(f64::INFINITY, |p| p.alpha)
+    }
+
     /// The measured range, radians.
     pub fn measured_range(&self) -> (f64, f64) {
         (self.points[0].alpha, self.points[self.points.len() - 1].alpha)

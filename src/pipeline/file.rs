@@ -120,6 +120,8 @@ impl Default for OutputsSpec {
 pub struct ReserveSpec {
     pub preset: Option<String>,
     pub rule: Option<crate::mission::plan::ReserveKind>,
+    /// Time and distance rules: "cruise" (default) or "best_endurance".
+    pub speed: Option<crate::mission::plan::ReserveSpeed>,
     pub minutes: Option<f64>,
     pub km: Option<f64>,
     pub energy_fraction: Option<f64>,
@@ -166,6 +168,13 @@ impl ReserveSpec {
         if let Some(m) = self.minutes {
             rule.minutes = m;
             label = None;
+        }
+        if let Some(v) = self.speed {
+            rule.speed = v;
+            // A preset's words name the rule's speed: they no longer hold at another.
+            if v != crate::mission::plan::ReserveSpeed::Cruise {
+                label = None;
+            }
         }
         if let Some(k) = self.km {
             rule.km = k;

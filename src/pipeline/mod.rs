@@ -124,7 +124,12 @@ impl Plan {
         let (rule, reserve_label) =
             spec.reserve.apply(spec.mission.reserve_rule).map_err(|r| err("reserve.preset", r))?;
         spec.mission.reserve_rule = rule;
-        spec.mission.validate().map_err(|(f, r)| err(&format!("mission.{f}"), r))?;
+        // A rule's field is written in `[reserve]`: named there.
+        let field = |f: &str| match f.strip_prefix("reserve_rule.") {
+            Some(rest) => format!("reserve.{rest}"),
+            None => format!("mission.{f}"),
+        };
+        spec.mission.validate().map_err(|(f, r)| err(&field(&f), r))?;
         let t = &spec.tilt;
         if t.shaft_deg.is_empty() || t.shaft_deg.iter().any(|a| !a.is_finite() || a.abs() > 180.0) {
             return Err(err("tilt.shaft_deg", "needs finite angles within +/-180 deg".into()));
