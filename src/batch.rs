@@ -3,10 +3,12 @@
 //! (for a whole run) the polars aggregation. A whole run is staged in a hidden folder and moved
 //! into place only when complete, so a run killed at any moment leaves the previous outputs whole.
 
-use crate::mission::evaluate::Status;
+use crate::output::manifest::Manifest;
+use crate::output::parts::PartWriter;
 use crate::output::place::{self, Staging};
-use crate::output::{aggregate, manifest::Manifest, parts::PartWriter, table};
-use crate::pipeline::{CaseResult, Outcome, Plan};
+use crate::pipeline::file::Study as Kind;
+use crate::pipeline::Plan;
+use crate::study::Study;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -26,9 +28,6 @@ pub struct Options {
     pub force: bool,
 }
 
-/// Most cases a run may plot (one line each).
-pub const PLOT_CASES: usize = 32;
-
 /// What a run did.
 #[derive(Debug, Clone)]
 pub struct Report {
@@ -47,13 +46,6 @@ pub struct Report {
 
 /// Failed cases named in a report, at most.
 pub const FAILURES_SHOWN: usize = 20;
-
-fn failed(r: &CaseResult) -> bool {
-    match &r.outcome {
-        Outcome::Invalid { .. } => true,
-        Outcome::Flown { results, .. } => results.iter().any(|m| m.status == Status::Failed),
-    }
-}
 
 /// Reports progress: a bar on a terminal, a log line every few seconds elsewhere.
 struct Progress {
@@ -135,8 +127,20 @@ fn clean_for_shard(dir: &Path, k: usize, n: usize) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Runs a plan (or a shard of it) into `opts.out`.
+/// Runs a plan (or a shard of it) into `opts.out`, with the study it names.
 pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
+    match plan.study {
+        Kind::Missions => run_study(plan, opts, &crate::study::mission::Missions),
+        Kind::Tilt => run_study(plan, opts, &crate::study::tilt::Tilt),
+        Kind::Oei => run_study(plan, opts, &crate::study::oei::Oei),
+        Kind::OptimalTransition => run_study(plan, opts, &crate::study::optimal::Optimal),
+    }
+}
+
+/// Runs any study: its cases (or one shard of them) evaluated chunk by chunk, each chunk's
+/// tables written as parts while the next is computed, a manifest, and for a whole run the
+/// study's consolidation and figures, staged and swapped into place.
+pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Report, String> {
     let started = Instant::now();
     let (k, n) = opts.shard.unwrap_or((1, 1));
     if k == 0 || k > n {
@@ -144,23 +148,13 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
     }
     // Before anything is computed: where the run goes, and that nothing foreign is there.
     let out = place::resolve_out(&opts.out, opts.force)?;
-    if plan.study == crate::pipeline::file::Study::Tilt {
-        if opts.shard.is_some() || opts.rerun.is_some() {
-            return Err("the tilt study runs whole, without --shard or --rerun".into());
-        }
-        let staging = Staging::create(&out)?;
-        place::write_marker(&staging.dir, &plan.name).map_err(|e| format!("{}: {e}", staging.dir.display()))?;
-        return crate::output::tilt::run(plan, &out, started, &staging.dir, || staging.swap_into_place(&out));
-    }
     let cases = plan.shard(k, n);
-    if plan.outputs.plots && cases.len() > PLOT_CASES {
-        return Err(format!(
-            "outputs.plots draws one line per case: at most {PLOT_CASES} cases, this run has {}",
-            cases.len()
-        ));
-    }
+    study.check(plan, cases.len())?;
     #[cfg(feature = "rerun")]
     let mut recorder = match &opts.rerun {
+        Some(_) if study.recordable(&[]).is_none() => {
+            return Err(format!("the {} study flies no missions to record (--rerun)", study.kind().name()))
+        }
         Some(p) => Some(crate::output::record::Recorder::create(p)?),
         None => None,
     };
@@ -168,7 +162,7 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
     if opts.rerun.is_some() {
         return Err("this build has no rerun support (cargo feature `rerun`)".into());
     }
-    let mut kept: Vec<CaseResult> = Vec::new();
+    let mut kept: Vec<S::Outcome> = Vec::new();
     let mut side_error: Option<String> = None;
     let staging = match opts.shard {
         Some(_) => None,
@@ -189,6 +183,7 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
         }
     };
     let manifest = |parts: Vec<crate::output::manifest::Part>, cases: usize, failed: usize| Manifest {
+        study: study.kind().name().into(),
         shard: k,
         shards: n,
         run: plan.name.clone(),
@@ -213,46 +208,68 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
 
     let mut progress = Progress::new(cases.len(), opts.quiet, opts.verbose);
     // Rendezvous: one chunk is written while the next is computed; no more are held.
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<CaseResult>>(0);
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<S::Outcome>>(0);
     let writer_dir = dir.clone();
+    let keeps = study.keeps(plan);
     let result = std::thread::scope(|s| {
         let writer = s.spawn(move || -> Result<Vec<crate::output::manifest::Part>, String> {
-            let mut w = PartWriter::new(&writer_dir, plan, (k, n), meta);
+            let mut w = PartWriter::new(&writer_dir, (k, n), meta);
             for chunk in rx {
-                w.write_chunk(&chunk).map_err(|e| format!("{}: cannot write parts: {e}", writer_dir.display()))?;
+                // Per aircraft, in the chunk's order.
+                let mut ids: Vec<&str> = Vec::new();
+                for o in &chunk {
+                    let id = study.ids(o).0;
+                    if !ids.contains(&id) {
+                        ids.push(id);
+                    }
+                }
+                let tables = ids
+                    .iter()
+                    .map(|id| {
+                        let of: Vec<&S::Outcome> = chunk.iter().filter(|o| study.ids(o).0 == *id).collect();
+                        (id.to_string(), study.tables(plan, &of))
+                    })
+                    .collect();
+                w.write_chunk(tables).map_err(|e| format!("{}: cannot write parts: {e}", writer_dir.display()))?;
             }
             Ok(w.written)
         });
         let mut failed_cases = 0;
         let mut failures = Vec::new();
-        let sent = plan.run(&cases, |chunk| {
-            for r in chunk.iter().filter(|r| failed(r)) {
-                failed_cases += 1;
-                let line = format!("case {} ({}): {}", r.case.id, r.aircraft_id, reason(r));
-                if opts.verbose {
-                    eprintln!("evtol: {line}");
+        let sent = plan.run(
+            &cases,
+            |c| study.evaluate(plan, c),
+            |chunk| {
+                for o in &chunk {
+                    let Some(why) = study.failure(o) else { continue };
+                    failed_cases += 1;
+                    let (id, case) = study.ids(o);
+                    let line = format!("case {case} ({id}): {why}");
+                    if opts.verbose {
+                        eprintln!("evtol: {line}");
+                    }
+                    if failures.len() < FAILURES_SHOWN {
+                        failures.push(line);
+                    }
                 }
-                if failures.len() < FAILURES_SHOWN {
-                    failures.push(line);
-                }
-            }
-            progress.advance(chunk.len(), failed_cases);
-            if place::interrupted() {
-                side_error.get_or_insert("interrupted".into());
-                return Err(());
-            }
-            #[cfg(feature = "rerun")]
-            if let Some(r) = recorder.as_mut() {
-                if let Err(e) = r.add(&chunk) {
-                    side_error.get_or_insert(e);
+                progress.advance(chunk.len(), failed_cases);
+                if place::interrupted() {
+                    side_error.get_or_insert("interrupted".into());
                     return Err(());
                 }
-            }
-            if plan.outputs.plots {
-                kept.extend(chunk.iter().cloned());
-            }
-            tx.send(chunk).map_err(|_| ())
-        });
+                #[cfg(feature = "rerun")]
+                if let (Some(r), Some(missions)) = (recorder.as_mut(), study.recordable(&chunk)) {
+                    if let Err(e) = r.add(missions) {
+                        side_error.get_or_insert(e);
+                        return Err(());
+                    }
+                }
+                if keeps {
+                    kept.extend(chunk.iter().cloned());
+                }
+                tx.send(chunk).map_err(|_| ())
+            },
+        );
         drop(tx);
         let written = writer.join().map_err(|_| "the writer thread panicked".to_string())?;
         match (sent, written) {
@@ -269,11 +286,8 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
         .map_err(|e| format!("{}: cannot write manifest: {e}", dir.display()))?;
 
     let table = if opts.shard.is_none() {
-        let fleet = aggregate::aggregate(&dir)?;
-        if plan.outputs.plots {
-            crate::output::figures::mission_figures(&dir.join("plots"), &kept)?;
-        }
-        let table = table::render(&fleet.frame)?;
+        let consolidated = crate::study::consolidate(&dir, study.kind())?;
+        let table = study.finish(plan, &dir, &kept)?.unwrap_or(consolidated);
         if let Some(s) = &staging {
             s.swap_into_place(&out)?;
         }
@@ -282,7 +296,7 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
         None
     };
     drop(staging);
-    let plots = if plan.outputs.plots && opts.shard.is_none() { list_plots(&out.join("plots")) } else { Vec::new() };
+    let plots = if opts.shard.is_none() { list_plots(&out.join("plots")) } else { Vec::new() };
     #[cfg(feature = "rerun")]
     let recording = match (recorder, &opts.rerun) {
         (Some(r), Some(p)) => Some((p.clone(), r.finish()?)),
@@ -314,25 +328,12 @@ pub fn list_plots(dir: &Path) -> Vec<String> {
     v
 }
 
-fn reason(r: &CaseResult) -> String {
-    match &r.outcome {
-        Outcome::Invalid { error } => error.clone(),
-        Outcome::Flown { results, .. } => {
-            // A reason both missions share (a pack's verdict covers the pair) is said once.
-            let mut reasons: Vec<&str> = Vec::new();
-            for m in results.iter().filter(|m| m.status == Status::Failed) {
-                if !reasons.contains(&m.reason.as_str()) {
-                    reasons.push(&m.reason);
-                }
-            }
-            reasons.join("; ")
-        }
-    }
-}
-
 /// Aggregates a finished run's folder (all shards done): writes the consolidated files and
 /// returns the fleet table.
 pub fn aggregate_dir(dir: &Path) -> Result<String, String> {
-    let fleet = aggregate::aggregate(dir)?;
-    table::render(&fleet.frame)
+    let manifests = crate::output::manifest::read_complete(dir)?;
+    let name = &manifests[0].study;
+    let kind =
+        Kind::parse(name).ok_or_else(|| format!("{}: the manifests name an unknown study {name:?}", dir.display()))?;
+    crate::study::consolidate(dir, kind)
 }

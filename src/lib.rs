@@ -9,3 +9,4 @@ pub mod mission;
 pub mod output;
 pub mod physics;
 pub mod pipeline;
+pub mod study;

@@ -35,29 +35,33 @@ fn fleet() -> &'static [SummaryRow] {
         let plan = Plan::load(Path::new("pipelines/fleet.toml")).expect("fleet pipeline loads");
         let cases: Vec<_> = plan.cases.iter().collect();
         let mut rows = Vec::new();
-        plan.run(&cases, |chunk| {
-            for r in chunk {
-                let Outcome::Flown { results, .. } = r.outcome else { panic!("{} did not load", r.aircraft_id) };
-                for m in results {
-                    rows.push(SummaryRow {
-                        aircraft: r.aircraft_id.clone(),
-                        mission: Some(m.mission.name()),
-                        landing: Some(m.landing.name()),
-                        hover_power_kw: Some(m.drawn(m.hover_rotor_power) / 1e3),
-                        hover_rotor_power_kw: Some(m.hover_rotor_power / 1e3),
-                        cruise_power_kw: Some(m.drawn(m.cruise_rotor_power) / 1e3),
-                        total_energy_kwh: Some(m.total_energy / 3.6e6),
-                        noncruise_energy_kwh: Some(m.noncruise_energy / 3.6e6),
-                        cruise_energy_share: Some(m.cruise_energy() / m.total_energy),
-                        range_km: Some(m.range / 1e3),
-                        range_with_reserve_km: m.range_with_reserve.map(|v| v / 1e3),
-                        status: m.status.name(),
-                        reason: m.reason.clone(),
-                    });
+        plan.run(
+            &cases,
+            |c| plan.evaluate_case(c),
+            |chunk| {
+                for r in chunk {
+                    let Outcome::Flown { results, .. } = r.outcome else { panic!("{} did not load", r.aircraft_id) };
+                    for m in results {
+                        rows.push(SummaryRow {
+                            aircraft: r.aircraft_id.clone(),
+                            mission: Some(m.mission.name()),
+                            landing: Some(m.landing.name()),
+                            hover_power_kw: Some(m.drawn(m.hover_rotor_power) / 1e3),
+                            hover_rotor_power_kw: Some(m.hover_rotor_power / 1e3),
+                            cruise_power_kw: Some(m.drawn(m.cruise_rotor_power) / 1e3),
+                            total_energy_kwh: Some(m.total_energy / 3.6e6),
+                            noncruise_energy_kwh: Some(m.noncruise_energy / 3.6e6),
+                            cruise_energy_share: Some(m.cruise_energy() / m.total_energy),
+                            range_km: Some(m.range / 1e3),
+                            range_with_reserve_km: m.range_with_reserve.map(|v| v / 1e3),
+                            status: m.status.name(),
+                            reason: m.reason.clone(),
+                        });
+                    }
                 }
-            }
-            Ok::<(), ()>(())
-        })
+                Ok::<(), ()>(())
+            },
+        )
         .unwrap();
         rows
     })

@@ -121,8 +121,9 @@ pub fn unit_of(name: &str) -> Option<&'static str> {
     .map(|(_, u)| *u)
 }
 
-/// Checks the manifests against the files, consolidates and writes the aggregate outputs.
-pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
+/// The complete manifests of a finished run, checked against the files on disk: no part file
+/// that no manifest lists, none missing, each as its manifest says it was written.
+pub fn verified(dir: &Path) -> Result<Vec<Manifest>, String> {
     let manifests = manifest::read_complete(dir)?;
     let mut listed_all: Vec<String> = manifests.iter().flat_map(|m| m.parts.iter().map(|p| p.path.clone())).collect();
     listed_all.sort();
@@ -146,7 +147,27 @@ pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
             manifests.iter().flat_map(|m| m.parts.iter().map(move |p| (m, p))).collect();
         all.par_iter().try_for_each(|(m, p)| manifest::verify_part(dir, m, p))?;
     }
+    Ok(manifests)
+}
 
+/// One kind's parts consolidated into `<kind>.parquet`, `aircraft` first, sorted by `by`
+/// (ties in part order); None if the run wrote none.
+pub fn consolidate_kind(
+    dir: &Path,
+    manifests: &[Manifest],
+    kind: &str,
+    by: &[&str],
+) -> Result<Option<DataFrame>, String> {
+    let Some(lf) = scan(dir, manifests, kind)? else { return Ok(None) };
+    let order = SortMultipleOptions::default().with_maintain_order(true);
+    let mut df = aircraft_first(&lf.sort(by.to_vec(), order).collect().map_err(err)?)?;
+    write(&mut df, &dir.join(format!("{kind}.parquet")), &manifests[0])?;
+    Ok(Some(df))
+}
+
+/// Checks the manifests against the files, consolidates and writes the aggregate outputs.
+pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
+    let manifests = verified(dir)?;
     let keys = ["aircraft", "case", "case_index", "mission", "landing"];
     let order = SortMultipleOptions::default().with_maintain_order(true);
     let summary = scan(dir, &manifests, "summary")?.ok_or("the run wrote no summary parts")?;

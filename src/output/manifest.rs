@@ -9,6 +9,9 @@ pub const DIR: &str = "_manifest";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Manifest {
+    /// The study that wrote the parts (`missions` for folders written before studies were named).
+    #[serde(default = "missions")]
+    pub study: String,
     pub shard: usize,
     pub shards: usize,
     pub run: String,
@@ -20,6 +23,10 @@ pub struct Manifest {
     pub cases: usize,
     pub failed: usize,
     pub parts: Vec<Part>,
+}
+
+fn missions() -> String {
+    "missions".into()
 }
 
 /// A part file as written: `aggregate` checks each against the file on disk.
@@ -48,6 +55,7 @@ impl Manifest {
     pub fn metadata(&self, units: &str) -> Vec<(String, String)> {
         vec![
             ("evtol.version".into(), self.version.clone()),
+            ("evtol.study".into(), self.study.clone()),
             ("evtol.run".into(), self.run.clone()),
             ("evtol.pipeline".into(), self.pipeline.clone()),
             ("evtol.pipeline_sha256".into(), self.pipeline_sha256.clone()),

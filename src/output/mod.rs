@@ -11,4 +11,3 @@ pub mod plots;
 #[cfg(feature = "rerun")]
 pub mod record;
 pub mod table;
-pub mod tilt;

@@ -9,13 +9,12 @@ use crate::mission::plan::SegmentKind;
 use crate::pipeline::{CaseResult, Outcome, Plan};
 use std::path::{Path, PathBuf};
 
-/// The output kinds written as parts.
-pub const KINDS: [&str; 4] = ["summary", "segments", "traces", "rotors"];
+/// The output kinds any study writes as parts (the mission study's four, then the others').
+pub const KINDS: [&str; 7] = ["summary", "segments", "traces", "rotors", "tilt", "oei", "optimal"];
 
-/// Writes the parts of one shard.
-pub struct PartWriter<'a> {
+/// Writes the parts of one shard: each chunk's tables, per aircraft and kind.
+pub struct PartWriter {
     pub dir: PathBuf,
-    pub plan: &'a Plan,
     pub shard: (usize, usize),
     pub metadata: Vec<(String, String)>,
     chunk: usize,
@@ -23,35 +22,15 @@ pub struct PartWriter<'a> {
     pub written: Vec<super::manifest::Part>,
 }
 
-/// Rows of one chunk for one aircraft, column by column.
-struct Builder<'a> {
-    plan: &'a Plan,
-    results: Vec<&'a CaseResult>,
-}
-
-impl<'a> PartWriter<'a> {
-    pub fn new(dir: &Path, plan: &'a Plan, shard: (usize, usize), metadata: Vec<(String, String)>) -> Self {
-        PartWriter { dir: dir.to_path_buf(), plan, shard, metadata, chunk: 0, written: Vec::new() }
+impl PartWriter {
+    pub fn new(dir: &Path, shard: (usize, usize), metadata: Vec<(String, String)>) -> Self {
+        PartWriter { dir: dir.to_path_buf(), shard, metadata, chunk: 0, written: Vec::new() }
     }
 
-    /// Writes one chunk (cases in plan order).
-    pub fn write_chunk(&mut self, results: &[CaseResult]) -> std::io::Result<()> {
-        let mut unique: Vec<&str> = Vec::new();
-        for r in results {
-            if !unique.contains(&r.aircraft_id.as_str()) {
-                unique.push(&r.aircraft_id);
-            }
-        }
-        for id in unique {
-            let b = Builder { plan: self.plan, results: results.iter().filter(|r| r.aircraft_id == id).collect() };
+    /// Writes one chunk: for each aircraft (in the chunk's order), its tables by kind.
+    pub fn write_chunk(&mut self, tables: Vec<(String, Vec<(&'static str, Columns)>)>) -> std::io::Result<()> {
+        for (id, kinds) in tables {
             let name = format!("part-{}of{}-{:05}.parquet", self.shard.0, self.shard.1, self.chunk);
-            let mut kinds: Vec<(&str, Columns)> = vec![("summary", b.summary()), ("segments", b.segments())];
-            if self.plan.outputs.traces {
-                kinds.push(("traces", b.traces()));
-            }
-            if self.plan.outputs.rotors {
-                kinds.push(("rotors", b.rotors()));
-            }
             for (kind, cols) in kinds {
                 let rel = format!("{kind}/aircraft={id}/{name}");
                 let path = self.dir.join(&rel);
@@ -63,6 +42,26 @@ impl<'a> PartWriter<'a> {
         self.chunk += 1;
         Ok(())
     }
+}
+
+/// The mission study's tables of one aircraft's results: summary and segments, and traces and
+/// rotors where the plan asks for them.
+pub fn mission_tables(plan: &Plan, results: &[&CaseResult]) -> Vec<(&'static str, Columns)> {
+    let b = Builder { plan, results: results.to_vec() };
+    let mut kinds: Vec<(&str, Columns)> = vec![("summary", b.summary()), ("segments", b.segments())];
+    if plan.outputs.traces {
+        kinds.push(("traces", b.traces()));
+    }
+    if plan.outputs.rotors {
+        kinds.push(("rotors", b.rotors()));
+    }
+    kinds
+}
+
+/// Rows of one chunk for one aircraft, column by column.
+struct Builder<'a> {
+    plan: &'a Plan,
+    results: Vec<&'a CaseResult>,
 }
 
 /// The flown missions of the chunk: (case result, mission result).

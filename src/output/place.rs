@@ -30,15 +30,30 @@ pub const OWN_ENTRIES: &[&str] = &[
     "segments",
     "traces",
     "rotors",
+    "tilt",
+    "oei",
+    "optimal",
     "plots",
     "summary.parquet",
     "segments.parquet",
     "fleet.parquet",
     "tilt.parquet",
+    "oei.parquet",
+    "oei_fleet.parquet",
+    "optimal.parquet",
 ];
 
 /// The consolidated outputs of a whole run (a shard run into the folder makes them stale).
-pub const AGGREGATES: &[&str] = &["summary.parquet", "segments.parquet", "fleet.parquet", "tilt.parquet", "plots"];
+pub const AGGREGATES: &[&str] = &[
+    "summary.parquet",
+    "segments.parquet",
+    "fleet.parquet",
+    "tilt.parquet",
+    "oei.parquet",
+    "oei_fleet.parquet",
+    "optimal.parquet",
+    "plots",
+];
 
 /// A staging folder whose owner left no lock at all is taken as dead after this long.
 const UNLOCKED_AGE: Duration = Duration::from_secs(3600);

@@ -58,6 +58,25 @@ pub enum Study {
     Missions,
     /// Steady level flight at held shaft angles over a speed sweep (Sec. 3.1).
     Tilt,
+    /// The main mission flown again with one rotor (and its mirror) out, per rotor group.
+    Oei,
+    /// The Eq. 27 transition coefficients that minimise energy or maximise range, under limits.
+    OptimalTransition,
+}
+
+impl Study {
+    pub fn name(self) -> &'static str {
+        match self {
+            Study::Missions => "missions",
+            Study::Tilt => "tilt",
+            Study::Oei => "oei",
+            Study::OptimalTransition => "optimal_transition",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Study> {
+        [Study::Missions, Study::Tilt, Study::Oei, Study::OptimalTransition].into_iter().find(|k| k.name() == s)
+    }
 }
 
 fn default_shafts() -> Vec<f64> {
@@ -111,6 +130,54 @@ pub struct OutputsSpec {
 impl Default for OutputsSpec {
     fn default() -> Self {
         OutputsSpec { traces: true, rotors: true, chunk_cases: default_chunk(), plots: false }
+    }
+}
+
+/// What the optimal transition minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// The main mission's transition energy (climb and vertical-landing descent).
+    #[default]
+    Energy,
+    /// The range with reserve: the main and the reserve transitions' energy together (the
+    /// reserve's transitions scale the same coefficients, Table 1), which Eq. 36 turns into range.
+    Range,
+}
+
+/// `[optimal]`: the optimal transition study's objective and limits.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptimalSpec {
+    pub objective: Objective,
+    /// Largest horizontal acceleration (either sign) at any step, g. Default 0.15: seated,
+    /// belted passengers; about twice Table 5's 0.084 g and what rail ride-comfort guidance puts
+    /// near the edge of comfortable.
+    pub max_longitudinal_g: f64,
+    /// Largest vertical acceleration, g. Default 0.1: what lifts are built to (a higher value is
+    /// felt as a lurch).
+    pub max_vertical_g: f64,
+    /// Largest pitch magnitude at any step of the optimised segments, deg (they fly level: it
+    /// binds only where a user's mission pitches). Default 15.
+    pub max_pitch_deg: f64,
+    /// Largest climb or sink rate, m/s. Default 7.62 (1,500 ft/min): Table 5's climb peaks at
+    /// 5.2 m/s; a faster sink near the ground at low speed is what the vortex-ring band punishes,
+    /// and passengers feel it in their ears.
+    pub max_vertical_speed_mps: f64,
+    /// Cost evaluations allowed per segment's search.
+    pub max_evaluations: u64,
+}
+
+impl Default for OptimalSpec {
+    fn default() -> Self {
+        OptimalSpec {
+            objective: Objective::Energy,
+            max_longitudinal_g: 0.15,
+            max_vertical_g: 0.1,
+            max_pitch_deg: 15.0,
+            max_vertical_speed_mps: 7.62,
+            max_evaluations: 400,
+        }
     }
 }
 
@@ -196,6 +263,8 @@ pub struct PipelineSpec {
     pub study: Study,
     #[serde(default)]
     pub tilt: TiltSpec,
+    #[serde(default)]
+    pub optimal: OptimalSpec,
     /// Folder of aircraft files, relative to the pipeline file.
     #[serde(default = "default_catalog")]
     pub catalog: String,

@@ -9,7 +9,7 @@ pub mod variants;
 use crate::catalog::{self, Aircraft, CatalogError};
 use crate::mission::evaluate::{evaluate, MissionResult, Settings};
 use crate::mission::plan::{Landing, Mission, MissionParams};
-use file::{LandingChoice, OutputsSpec, PipelineSpec, Study, TiltSpec};
+use file::{LandingChoice, OptimalSpec, OutputsSpec, PipelineSpec, Study, TiltSpec};
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
@@ -65,6 +65,7 @@ pub struct Plan {
     pub outputs: OutputsSpec,
     pub study: Study,
     pub tilt: TiltSpec,
+    pub optimal: OptimalSpec,
     pub cases: Vec<Case>,
     /// Every parameter path any case sets, sorted: the `p_*` columns of the outputs.
     pub param_paths: Vec<String>,
@@ -130,6 +131,23 @@ impl Plan {
             None => format!("mission.{f}"),
         };
         spec.mission.validate().map_err(|(f, r)| err(&field(&f), r))?;
+        let o = &spec.optimal;
+        for (field, v, hi) in [
+            ("optimal.max_longitudinal_g", o.max_longitudinal_g, 2.0),
+            ("optimal.max_vertical_g", o.max_vertical_g, 2.0),
+            ("optimal.max_pitch_deg", o.max_pitch_deg, 90.0),
+            ("optimal.max_vertical_speed_mps", o.max_vertical_speed_mps, 100.0),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= hi) {
+                return Err(err(field, format!("must be within (0, {hi}], got {v}")));
+            }
+        }
+        if !(20..=100_000).contains(&o.max_evaluations) {
+            return Err(err(
+                "optimal.max_evaluations",
+                format!("must be within [20, 100000], got {}", o.max_evaluations),
+            ));
+        }
         let t = &spec.tilt;
         if t.shaft_deg.is_empty() || t.shaft_deg.iter().any(|a| !a.is_finite() || a.abs() > 180.0) {
             return Err(err("tilt.shaft_deg", "needs finite angles within +/-180 deg".into()));
@@ -180,6 +198,7 @@ impl Plan {
             outputs: spec.outputs,
             study: spec.study,
             tilt: spec.tilt.clone(),
+            optimal: spec.optimal.clone(),
             cases: Vec::new(),
             param_paths: Vec::new(),
             param_text: Vec::new(),
@@ -417,12 +436,17 @@ impl Plan {
         self.cases.iter().filter(|c| c.index % n == k - 1).collect()
     }
 
-    /// Evaluates `cases` in chunks of `outputs.chunk_cases`, in parallel within a chunk; hands
-    /// each chunk, in case order, to `sink` before the next is started on. Results do not depend
-    /// on the thread count: each case is computed the same way whoever computes it.
-    pub fn run<E>(&self, cases: &[&Case], mut sink: impl FnMut(Vec<CaseResult>) -> Result<(), E>) -> Result<(), E> {
+    /// Evaluates `cases` with `eval` in chunks of `outputs.chunk_cases`, in parallel within a
+    /// chunk; hands each chunk, in case order, to `sink` before the next is started on. Results
+    /// do not depend on the thread count: each case is computed the same way whoever computes it.
+    pub fn run<T: Send, E>(
+        &self,
+        cases: &[&Case],
+        eval: impl Fn(&Case) -> T + Sync,
+        mut sink: impl FnMut(Vec<T>) -> Result<(), E>,
+    ) -> Result<(), E> {
         for chunk in cases.chunks(self.outputs.chunk_cases) {
-            let results: Vec<CaseResult> = chunk.par_iter().map(|c| self.evaluate_case(c)).collect();
+            let results: Vec<T> = chunk.par_iter().map(|c| eval(c)).collect();
             sink(results)?;
         }
         Ok(())

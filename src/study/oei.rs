@@ -1,0 +1,287 @@
+//! One rotor out (`study = "oei"`): the continued-flight check after a rotor failure (EASA
+//! SC-VTOL's "Enhanced" category asks for continued safe flight and landing after a failure).
+//! For each case, landing and rotor group, the main mission is flown again at every step by the
+//! aircraft with that group's failed rotor gone: its thrust capacity and disk area lost, the rest
+//! re-trimmed under the attitude the mission flies (held pitch in the transitions and hovers,
+//! pitch solved in the wing-borne cruise: pitch is not changed to recover). The model is
+//! quasi-steady, so a step is survivable when the degraded aircraft trims there within its
+//! thrust, blade-loading and motor limits; the transient of the failure itself is not modelled.
+//!
+//! The planar model cannot see roll. A failed rotor off the centre line (any group of two or
+//! more) is taken out with its mirror, the conservative reading: the pair's opposite rotor must be
+//! unloaded to hold roll, and the model has no roll axis to share that with the rest. A group of
+//! one is on the centre line and loses only itself.
+
+use super::Study;
+use crate::catalog::Aircraft;
+use crate::mission::evaluate::{design_incidence, Settings};
+use crate::mission::fly::{flag, fly_segment_keeping, Keep, SegmentResult};
+use crate::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
+use crate::output::columns::Columns;
+use crate::physics::trim::Layout;
+use crate::pipeline::file::Study as Kind;
+use crate::pipeline::{Case, Plan};
+use rayon::prelude::*;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One segment of the main mission with one group's failure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub landing: Landing,
+    pub segment: SegmentKind,
+    /// The group the failed rotor belongs to.
+    pub failed_group: String,
+    /// Rotors taken out (the failed one and, off the centre line, its mirror).
+    pub lost: usize,
+    pub steps: usize,
+    pub infeasible_steps: usize,
+    /// Time of the first step that cannot be flown, from the segment's start, s.
+    pub first_infeasible_t: Option<f64>,
+    /// Why, in flag names (no_trim, thrust_limit, blade_stall, power_limit).
+    pub reason: String,
+    /// Over the steps that trim: the least thrust margin of the remaining rotors, 1 - T / T_max,
+    /// and the peak drawn power, W (None where no step trims).
+    pub worst_thrust_margin: Option<f64>,
+    pub peak_power: Option<f64>,
+    /// The intact aircraft's peak drawn power, W.
+    pub intact_peak_power: f64,
+}
+
+/// One case's assessment.
+#[derive(Debug, Clone)]
+pub struct Assessment {
+    pub aircraft_id: String,
+    pub case_id: String,
+    pub case_index: usize,
+    pub rows: Result<Vec<Row>, String>,
+}
+
+/// How many rotors a failure in a group of `count` takes out: its mirror with it off the centre
+/// line (two or more), itself alone on it (one).
+pub fn rotors_lost(count: usize) -> usize {
+    if count >= 2 {
+        2
+    } else {
+        1
+    }
+}
+
+/// The aircraft with `lost` rotors of group `g` gone: thrust capacity and disk area with them,
+/// the group removed where none is left.
+pub fn without(aircraft: &Aircraft, g: usize, lost: usize) -> Aircraft {
+    let mut a = aircraft.clone();
+    let mut geometry = a.layout.groups.clone();
+    if a.groups[g].count > lost {
+        a.groups[g].count -= lost;
+        geometry[g].disk_area = a.groups[g].count as f64 * a.groups[g].rotor.disk_area();
+    } else {
+        a.groups.remove(g);
+        geometry.remove(g);
+    }
+    a.layout = Layout::new(geometry);
+    a
+}
+
+/// Over the steps that trim: the least thrust margin over the groups, 1 - T_rotor / T_max, and
+/// the peak rotor power, W (None if no step trims).
+fn trimmed(a: &Aircraft, s: &SegmentResult) -> (Option<f64>, Option<f64>) {
+    let t = &s.trace;
+    let ok: Vec<usize> = (0..t.len()).filter(|&i| t.flags[i] & flag::FAILING == 0).collect();
+    let margin = ok
+        .iter()
+        .flat_map(|&i| {
+            a.groups.iter().zip(&t.groups).map(move |(g, gt)| 1.0 - gt.thrust[i] / g.count as f64 / g.max_thrust)
+        })
+        .reduce(f64::min);
+    let peak = ok.iter().map(|&i| t.power[i]).reduce(f64::max);
+    (margin, peak)
+}
+
+/// The main mission of one landing with every group's failure, segment by segment.
+pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, settings: Settings) -> Vec<Row> {
+    let atm = settings.atmosphere;
+    let eta = settings.basis.efficiency(aircraft);
+    let segments = params.plan(Mission::Main, landing);
+    let fly = |a: &Aircraft, keep| -> Vec<SegmentResult> {
+        segments.par_iter().map(|s| fly_segment_keeping(a, s, atm, params.dt_s, keep)).collect()
+    };
+    let intact = fly(aircraft, Keep::Totals);
+    let mut rows = Vec::new();
+    for (g, group) in aircraft.groups.iter().enumerate() {
+        let lost = rotors_lost(group.count);
+        let degraded = without(aircraft, g, lost);
+        for (flown, whole) in fly(&degraded, Keep::Everything).iter().zip(&intact) {
+            let failing: Vec<&u32> = flown.trace.flags.iter().filter(|f| *f & flag::FAILING != 0).collect();
+            let union = failing.iter().fold(0, |u, f| u | **f);
+            let (margin, peak) = trimmed(&degraded, flown);
+            rows.push(Row {
+                landing,
+                segment: flown.kind,
+                failed_group: group.name.clone(),
+                lost,
+                steps: flown.trace.len(),
+                infeasible_steps: failing.len(),
+                first_infeasible_t: flown.first_failure,
+                reason: flag::names(union & flag::FAILING).join("+"),
+                worst_thrust_margin: margin,
+                peak_power: peak.map(|p| p / eta),
+                intact_peak_power: whole.peak_power / eta,
+            });
+        }
+    }
+    rows
+}
+
+pub struct Oei;
+
+impl Study for Oei {
+    type Outcome = Assessment;
+
+    fn kind(&self) -> Kind {
+        Kind::Oei
+    }
+
+    fn evaluate(&self, plan: &Plan, case: &Case) -> Assessment {
+        let rows = plan.resolve(case).map(|(mut aircraft, params)| {
+            design_incidence(&mut aircraft, &params, plan.settings.atmosphere);
+            plan.landings_for(&aircraft).iter().flat_map(|&l| assess(&aircraft, &params, l, plan.settings)).collect()
+        });
+        Assessment {
+            aircraft_id: plan.aircraft[case.aircraft].id.clone(),
+            case_id: case.id.clone(),
+            case_index: case.index,
+            rows,
+        }
+    }
+
+    fn ids<'a>(&self, a: &'a Assessment) -> (&'a str, &'a str) {
+        (&a.aircraft_id, &a.case_id)
+    }
+
+    /// A case fails when it cannot be built; a failure it cannot survive is a finding, not an error.
+    fn failure(&self, a: &Assessment) -> Option<String> {
+        a.rows.as_ref().err().cloned()
+    }
+
+    fn tables(&self, _plan: &Plan, outcomes: &[&Assessment]) -> Vec<(&'static str, Columns)> {
+        let rows: Vec<(&Assessment, &Row)> =
+            outcomes.iter().flat_map(|a| a.rows.iter().flatten().map(move |r| (*a, r))).collect();
+        let mut c = Columns::new();
+        c.text("case", rows.iter().map(|r| Some(r.0.case_id.as_str())))
+            .uint("case_index", rows.iter().map(|r| Some(r.0.case_index as u32)))
+            .text("mission", rows.iter().map(|_| Some("main")))
+            .text("landing", rows.iter().map(|r| Some(r.1.landing.name())))
+            .uint(
+                "segment_index",
+                rows.iter().map(|r| SegmentKind::ALL.iter().position(|k| *k == r.1.segment).map(|i| i as u32)),
+            )
+            .text("segment", rows.iter().map(|r| Some(r.1.segment.name())))
+            .text("failed_group", rows.iter().map(|r| Some(r.1.failed_group.as_str())))
+            .uint("rotors_lost", rows.iter().map(|r| Some(r.1.lost as u32)))
+            .uint("steps", rows.iter().map(|r| Some(r.1.steps as u32)))
+            .uint("infeasible_steps", rows.iter().map(|r| Some(r.1.infeasible_steps as u32)))
+            .boolean("survivable", rows.iter().map(|r| Some(r.1.infeasible_steps == 0)))
+            .float("first_infeasible_t_s", "s", rows.iter().map(|r| r.1.first_infeasible_t))
+            .text("reason", rows.iter().map(|r| Some(r.1.reason.as_str())))
+            .float("worst_thrust_margin", "1", rows.iter().map(|r| r.1.worst_thrust_margin))
+            .float("peak_power_kw", "kW", rows.iter().map(|r| r.1.peak_power.map(|p| p / 1e3)))
+            .float("intact_peak_power_kw", "kW", rows.iter().map(|r| Some(r.1.intact_peak_power / 1e3)))
+            .float(
+                "peak_power_increase_kw",
+                "kW",
+                rows.iter().map(|r| r.1.peak_power.map(|p| (p - r.1.intact_peak_power) / 1e3)),
+            );
+        vec![("oei", c)]
+    }
+}
+
+/// `oei.parquet` and `oei_fleet.parquet` (a row per aircraft x case x landing: `oei_ok` when
+/// every failure in every phase can be survived, and the phases that cannot), and that table.
+pub fn consolidate(dir: &Path) -> Result<String, String> {
+    use polars::prelude::*;
+    let manifests = crate::output::aggregate::verified(dir)?;
+    let by = ["case_index", "landing", "segment_index"];
+    let Some(df) = crate::output::aggregate::consolidate_kind(dir, &manifests, "oei", &by)? else {
+        return Ok("one rotor out: no case could be built\n".into());
+    };
+    let err = |e: PolarsError| format!("oei: {e}");
+    // The terminal table: per aircraft, case and landing, each phase's verdict.
+    let text = |name: &str| -> Result<Vec<String>, String> {
+        let c = df.column(name).map_err(err)?.str().map_err(err)?.clone();
+        Ok(c.iter().map(|v| v.unwrap_or("").to_string()).collect())
+    };
+    let (aircraft, case, landing, segment, group) =
+        (text("aircraft")?, text("case")?, text("landing")?, text("segment")?, text("failed_group")?);
+    let ok: Vec<bool> =
+        df.column("survivable").map_err(err)?.bool().map_err(err)?.iter().map(|v| v.unwrap_or(false)).collect();
+    let increase: Vec<f64> = df
+        .column("peak_power_increase_kw")
+        .map_err(err)?
+        .f64()
+        .map_err(err)?
+        .iter()
+        .map(|v| v.unwrap_or(f64::NAN))
+        .collect();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "one rotor out (its mirror with it off the centre line), main mission: phases that cannot be flown"
+    );
+    let _ = writeln!(
+        s,
+        "{:<22} {:<13} {:<13} {:<6}  cannot be flown after a failure in",
+        "aircraft", "case", "landing", "oei_ok"
+    );
+    let mut keys: Vec<(String, String, String)> = Vec::new();
+    for i in 0..df.height() {
+        let k = (aircraft[i].clone(), case[i].clone(), landing[i].clone());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    // oei_fleet.parquet: a row per aircraft x case x landing.
+    struct Verdict {
+        ok: bool,
+        segments: Vec<String>,
+        groups: Vec<String>,
+        increase: f64,
+    }
+    let mut verdicts = Vec::new();
+    for (a, c, l) in &keys {
+        let mut v = Verdict { ok: true, segments: Vec::new(), groups: Vec::new(), increase: f64::NEG_INFINITY };
+        let mut bad: Vec<String> = Vec::new();
+        for i in (0..df.height()).filter(|&i| &aircraft[i] == a && &case[i] == c && &landing[i] == l) {
+            v.increase = v.increase.max(increase[i]);
+            if ok[i] {
+                continue;
+            }
+            v.ok = false;
+            bad.push(format!("{} ({})", segment[i], group[i]));
+            for (list, x) in [(&mut v.segments, &segment[i]), (&mut v.groups, &group[i])] {
+                if !list.contains(x) {
+                    list.push(x.clone());
+                }
+            }
+        }
+        let verdict = if bad.is_empty() { "yes" } else { "no" };
+        let _ = writeln!(s, "{a:<22} {c:<13} {l:<13} {verdict:<6}  {}", bad.join(", "));
+        verdicts.push(v);
+    }
+    let mut f = Columns::new();
+    f.text("aircraft", keys.iter().map(|k| Some(k.0.as_str())))
+        .text("case", keys.iter().map(|k| Some(k.1.as_str())))
+        .text("landing", keys.iter().map(|k| Some(k.2.as_str())))
+        .boolean("oei_ok", verdicts.iter().map(|v| Some(v.ok)))
+        .text("unsurvivable_segments", verdicts.iter().map(|v| Some(v.segments.join(","))))
+        .text("critical_groups", verdicts.iter().map(|v| Some(v.groups.join(","))))
+        .float(
+            "max_peak_power_increase_kw",
+            "kW",
+            verdicts.iter().map(|v| v.increase.is_finite().then_some(v.increase)),
+        );
+    let path = dir.join("oei_fleet.parquet");
+    f.write(&path, &manifests[0].metadata("max_peak_power_increase_kw=kW"))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(s)
+}

@@ -1,0 +1,474 @@
+//! The optimal transition (`study = "optimal_transition"`; Sec. 3.3: "there is ideally an
+//! optimal trajectory ... to achieve maximum range or minimum power"). For each case, the Eq. 27
+//! coefficients (a of altitude, a of speed, the shared b; Table 5's form) of the transition climb
+//! and of the vertical-landing descent that minimise the objective, subject to: a trimmed step
+//! within every rotor and motor limit at every step, passenger comfort (horizontal and vertical
+//! acceleration, pitch, climb and sink rate; `[optimal]`), and the segment's start and end states of Table 1 (Eq. 27
+//! normalised so that each transition joins its neighbours exactly, and settled: e^(-(T/a)^b)
+//! <= 1 %, so the curve has done 99 % of its change by the join, whose rate is then small).
+//!
+//! The two transitions do not interact (each starts and ends at fixed states), so each is
+//! searched alone: Nelder-Mead (argmin) in three coefficients over the mission kernel itself,
+//! infeasible candidates penalised above every feasible one, never an error. The answer is
+//! flown again and checked; a search that finds nothing feasible keeps Table 5's trajectory and
+//! says so.
+
+use super::Study;
+use crate::catalog::Aircraft;
+use crate::mission::evaluate::{design_incidence, evaluate, Settings};
+use crate::mission::fly::{flag, fly_segment, SegmentResult};
+use crate::mission::plan::{Coefficients, Landing, Mission, MissionParams, SegmentKind};
+use crate::output::columns::Columns;
+use crate::physics::G;
+use crate::pipeline::file::{Objective, OptimalSpec, Study as Kind};
+use crate::pipeline::{Case, Plan};
+use argmin::core::{CostFunction, Executor};
+use argmin::solver::neldermead::NelderMead;
+use std::fmt::Write as _;
+use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Limits every step of an optimised segment keeps, SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Horizontal acceleration magnitude, m/s^2.
+    pub ax: f64,
+    /// Vertical acceleration magnitude, m/s^2.
+    pub az: f64,
+    /// Pitch magnitude, rad.
+    pub pitch: f64,
+    /// Climb or sink rate, m/s.
+    pub vz: f64,
+}
+
+impl Limits {
+    pub fn of(spec: &OptimalSpec) -> Self {
+        Limits {
+            ax: spec.max_longitudinal_g * G,
+            az: spec.max_vertical_g * G,
+            pitch: spec.max_pitch_deg.to_radians(),
+            vz: spec.max_vertical_speed_mps,
+        }
+    }
+
+    /// Steps of a flown segment that break a limit: a failing trim flag or a comfort bound.
+    pub fn broken(&self, s: &SegmentResult) -> usize {
+        let t = &s.trace;
+        (0..t.len())
+            .filter(|&i| {
+                t.flags[i] & flag::FAILING != 0
+                    || t.ax[i].abs() > self.ax * (1.0 + 1e-9)
+                    || t.az[i].abs() > self.az * (1.0 + 1e-9)
+                    || t.pitch[i].abs() > self.pitch * (1.0 + 1e-9)
+                    || t.vz[i].abs() > self.vz * (1.0 + 1e-9)
+            })
+            .count()
+    }
+}
+
+/// Which transition a search shapes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Transition {
+    Climb,
+    Descent,
+}
+
+impl Transition {
+    fn kind(self) -> SegmentKind {
+        match self {
+            Transition::Climb => SegmentKind::TransitionClimb,
+            Transition::Descent => SegmentKind::TransitionDescent,
+        }
+    }
+
+    fn get(self, p: &MissionParams) -> Coefficients {
+        match self {
+            Transition::Climb => p.climb,
+            Transition::Descent => p.descent,
+        }
+    }
+
+    fn with(self, p: &MissionParams, c: Coefficients) -> MissionParams {
+        let mut q = *p;
+        match self {
+            Transition::Climb => q.climb = c,
+            Transition::Descent => q.descent = c,
+        }
+        q
+    }
+
+    /// The main mission's duration of this transition, s.
+    fn duration(self, p: &MissionParams) -> f64 {
+        match self {
+            Transition::Climb => p.main.transition_climb_s,
+            Transition::Descent => p.main.transition_descent_s,
+        }
+    }
+}
+
+/// Settled: e^(-(T/a)^b) <= 1 % for both a's, so the curve has done 99 % of its change by the join.
+pub const SETTLED: f64 = 0.01;
+
+/// How far coefficients are from the allowed box and the settling rule (0 inside).
+fn outside(c: &Coefficients, duration: f64) -> f64 {
+    let mut d = 0.0;
+    for a in [c.a_altitude_s, c.a_speed_s] {
+        d += (0.02 * duration - a).max(0.0) / duration + (a - duration).max(0.0) / duration;
+        if a > 0.0 && c.b > 0.0 {
+            d += ((-(duration / a).powf(c.b)).exp() - SETTLED).max(0.0);
+        }
+    }
+    d + (1.0 - c.b).max(0.0) + (c.b - 10.0).max(0.0)
+}
+
+/// One candidate flown: (drawn energy of the transition over the flown missions, J; steps that
+/// break a limit).
+pub fn fly_candidate(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    which: Transition,
+    missions: &[Mission],
+    settings: Settings,
+    limits: &Limits,
+) -> (f64, usize) {
+    let eta = settings.basis.efficiency(aircraft);
+    let (mut energy, mut broken) = (0.0, 0);
+    for &m in missions {
+        let plan = params.plan(m, Landing::Vertical);
+        let Some(seg) = plan.iter().find(|s| s.kind == which.kind()) else { continue };
+        let r = fly_segment(aircraft, seg, settings.atmosphere, params.dt_s, true);
+        energy += r.energy / eta;
+        broken += limits.broken(&r);
+    }
+    (energy, broken)
+}
+
+/// Nelder-Mead from `x0` with initial steps `steps`, restarted from its best point with the
+/// steps halved while that still improves it (a simplex collapses along a constraint's wall;
+/// a fresh one does not), within about `max_evaluations` costs: (best point, its cost,
+/// evaluations used).
+pub fn minimize(
+    cost: impl Fn(&[f64]) -> f64 + Sync,
+    x0: &[f64],
+    steps: &[f64],
+    max_evaluations: u64,
+) -> (Vec<f64>, f64, u64) {
+    struct Problem<'f, F> {
+        f: &'f F,
+        count: &'f AtomicU64,
+    }
+    impl<F: Fn(&[f64]) -> f64> CostFunction for Problem<'_, F> {
+        type Param = Vec<f64>;
+        type Output = f64;
+        fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+            self.count.fetch_add(1, Ordering::Relaxed);
+            let c = (self.f)(p);
+            Ok(if c.is_finite() { c } else { f64::MAX / 4.0 })
+        }
+    }
+    let count = AtomicU64::new(0);
+    let mut best = (x0.to_vec(), cost(x0));
+    count.fetch_add(1, Ordering::Relaxed);
+    let mut scale = 1.0;
+    for _ in 0..8 {
+        let used = count.load(Ordering::Relaxed);
+        if used >= max_evaluations {
+            break;
+        }
+        let mut simplex = vec![best.0.clone()];
+        for (i, s) in steps.iter().enumerate() {
+            let mut v = best.0.clone();
+            v[i] += s * scale;
+            simplex.push(v);
+        }
+        let Ok(solver) = NelderMead::new(simplex).with_sd_tolerance(1e-12) else { break };
+        // An iteration costs one to n + 1 evaluations.
+        let iters = ((max_evaluations - used) / 2).max(1);
+        let problem = Problem { f: &cost, count: &count };
+        let Ok(res) = Executor::new(problem, solver).configure(|s| s.max_iters(iters)).run() else { break };
+        let state = res.state();
+        let improved = state.best_cost < best.1 * (1.0 - 1e-9) - 1e-12;
+        if let (true, Some(p)) = (state.best_cost < best.1, state.best_param.clone()) {
+            best = (p, state.best_cost);
+        }
+        if !improved {
+            break;
+        }
+        scale *= 0.5;
+    }
+    (best.0, best.1, count.load(Ordering::Relaxed))
+}
+
+/// One transition's search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Found {
+    pub which: Transition,
+    pub paper: Coefficients,
+    pub paper_energy: f64,
+    /// Whether Table 5's trajectory keeps every limit.
+    pub paper_feasible: bool,
+    pub best: Coefficients,
+    pub energy: f64,
+    /// Whether `best` keeps every limit (false only when no candidate did: then it is Table 5's).
+    pub feasible: bool,
+    pub evaluations: u64,
+}
+
+/// Searches one transition.
+pub fn search(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    which: Transition,
+    objective: Objective,
+    settings: Settings,
+    spec: &OptimalSpec,
+) -> Found {
+    let limits = Limits::of(spec);
+    let missions: &[Mission] = match objective {
+        Objective::Energy => &[Mission::Main],
+        Objective::Range => &[Mission::Main, Mission::Reserve],
+    };
+    let paper = which.get(params);
+    let duration = which.duration(params);
+    let (paper_energy, paper_broken) = fly_candidate(aircraft, params, which, missions, settings, &limits);
+    let scale = paper_energy.abs().max(1.0);
+    let coefficients = |x: &[f64]| Coefficients { a_altitude_s: x[0], a_speed_s: x[1], b: x[2] };
+    // Feasible candidates cost their energy; any infeasible one costs more than ten times the
+    // paper's, more the further it is from the box or the more steps it breaks.
+    let cost = |x: &[f64]| {
+        let c = coefficients(x);
+        let d = outside(&c, duration);
+        if d > 0.0 {
+            return scale * (100.0 + 100.0 * d);
+        }
+        let (e, broken) = fly_candidate(aircraft, &which.with(params, c), which, missions, settings, &limits);
+        if broken > 0 {
+            scale * (10.0 + broken as f64 / 100.0) + e.abs()
+        } else {
+            e
+        }
+    };
+    let x0 = [paper.a_altitude_s, paper.a_speed_s, paper.b];
+    let steps = [0.2 * paper.a_altitude_s, 0.2 * paper.a_speed_s, 0.5];
+    let (x, _, evaluations) = minimize(cost, &x0, &steps, spec.max_evaluations);
+    let best = coefficients(&x);
+    // The answer flown again: it must keep every limit, or Table 5's stands.
+    let (energy, broken) = fly_candidate(aircraft, &which.with(params, best), which, missions, settings, &limits);
+    let paper_feasible = paper_broken == 0;
+    let kept = broken == 0 && outside(&best, duration) == 0.0 && (energy <= paper_energy || !paper_feasible);
+    let (best, energy, feasible) = if kept { (best, energy, true) } else { (paper, paper_energy, paper_feasible) };
+    Found { which, paper, paper_energy, paper_feasible, best, energy, feasible, evaluations }
+}
+
+/// One case's optimum, and the missions flown with it and with Table 5's trajectories.
+#[derive(Debug, Clone)]
+pub struct Optimum {
+    pub aircraft_id: String,
+    pub case_id: String,
+    pub case_index: usize,
+    pub objective: Objective,
+    pub result: Result<OptimumFlown, String>,
+}
+
+#[derive(Debug, Clone)]
+pub struct OptimumFlown {
+    pub climb: Found,
+    pub descent: Found,
+    /// Main mission's non-cruise energy (J) and range with reserve (m): Table 5's, optimal.
+    pub paper_noncruise: f64,
+    pub noncruise: f64,
+    pub paper_range: Option<f64>,
+    pub range: Option<f64>,
+    /// Transition traces for the figures: (paper, optimal) per transition.
+    pub traces: Vec<(Transition, Samples, Samples)>,
+}
+
+/// A transition's steps: (t s, altitude m, horizontal speed m/s, drawn power W).
+pub type Samples = Vec<[f64; 4]>;
+
+fn trace(aircraft: &Aircraft, params: &MissionParams, which: Transition, settings: Settings) -> Samples {
+    let eta = settings.basis.efficiency(aircraft);
+    let plan = params.plan(Mission::Main, Landing::Vertical);
+    let Some(seg) = plan.iter().find(|s| s.kind == which.kind()) else { return Vec::new() };
+    let r = fly_segment(aircraft, seg, settings.atmosphere, params.dt_s, true);
+    let t = &r.trace;
+    (0..t.len()).map(|i| [t.t[i], t.h[i], t.vx[i], t.power[i] / eta]).collect()
+}
+
+pub struct Optimal;
+
+impl Study for Optimal {
+    type Outcome = Optimum;
+
+    fn kind(&self) -> Kind {
+        Kind::OptimalTransition
+    }
+
+    fn evaluate(&self, plan: &Plan, case: &Case) -> Optimum {
+        let spec = &plan.optimal;
+        let result = plan.resolve(case).map(|(mut aircraft, params)| {
+            let settings = Settings { keep_traces: false, ..plan.settings };
+            design_incidence(&mut aircraft, &params, settings.atmosphere);
+            let (climb, descent) = rayon::join(
+                || search(&aircraft, &params, Transition::Climb, spec.objective, settings, spec),
+                || search(&aircraft, &params, Transition::Descent, spec.objective, settings, spec),
+            );
+            let best = Transition::Descent.with(&Transition::Climb.with(&params, climb.best), descent.best);
+            let (paper_main, _) = evaluate(&aircraft, &params, Landing::Vertical, settings);
+            let (main, _) = evaluate(&aircraft, &best, Landing::Vertical, settings);
+            let traces = [Transition::Climb, Transition::Descent]
+                .into_iter()
+                .map(|w| (w, trace(&aircraft, &params, w, settings), trace(&aircraft, &best, w, settings)))
+                .collect();
+            OptimumFlown {
+                climb,
+                descent,
+                paper_noncruise: paper_main.noncruise_energy,
+                noncruise: main.noncruise_energy,
+                paper_range: paper_main.range_with_reserve,
+                range: main.range_with_reserve,
+                traces,
+            }
+        });
+        Optimum {
+            aircraft_id: plan.aircraft[case.aircraft].id.clone(),
+            case_id: case.id.clone(),
+            case_index: case.index,
+            objective: spec.objective,
+            result,
+        }
+    }
+
+    fn ids<'a>(&self, o: &'a Optimum) -> (&'a str, &'a str) {
+        (&o.aircraft_id, &o.case_id)
+    }
+
+    fn failure(&self, o: &Optimum) -> Option<String> {
+        match &o.result {
+            Err(e) => Some(e.clone()),
+            Ok(f) if !(f.climb.feasible && f.descent.feasible) => {
+                Some("no trajectory keeps every limit (Table 5's included): see optimal.parquet".into())
+            }
+            Ok(_) => None,
+        }
+    }
+
+    fn tables(&self, _plan: &Plan, outcomes: &[&Optimum]) -> Vec<(&'static str, Columns)> {
+        let rows: Vec<(&Optimum, &OptimumFlown)> =
+            outcomes.iter().filter_map(|o| o.result.as_ref().ok().map(|f| (*o, f))).collect();
+        let mut c = Columns::new();
+        c.text("case", rows.iter().map(|r| Some(r.0.case_id.as_str())))
+            .uint("case_index", rows.iter().map(|r| Some(r.0.case_index as u32)))
+            .text("objective", rows.iter().map(|r| Some(objective_name(r.0.objective))));
+        for (name, get) in [
+            ("climb", (|f: &OptimumFlown| &f.climb) as fn(&OptimumFlown) -> &Found),
+            ("descent", |f: &OptimumFlown| &f.descent),
+        ] {
+            let col = |suffix: &str| format!("{name}_{suffix}");
+            c.float(&col("a_altitude_s"), "s", rows.iter().map(|r| Some(get(r.1).best.a_altitude_s)))
+                .float(&col("a_speed_s"), "s", rows.iter().map(|r| Some(get(r.1).best.a_speed_s)))
+                .float(&col("b"), "1", rows.iter().map(|r| Some(get(r.1).best.b)))
+                .float(&col("energy_kwh"), "kWh", rows.iter().map(|r| Some(get(r.1).energy / 3.6e6)))
+                .float(&col("paper_energy_kwh"), "kWh", rows.iter().map(|r| Some(get(r.1).paper_energy / 3.6e6)))
+                .boolean(&col("feasible"), rows.iter().map(|r| Some(get(r.1).feasible)))
+                .boolean(&col("paper_feasible"), rows.iter().map(|r| Some(get(r.1).paper_feasible)))
+                .uint(&col("evaluations"), rows.iter().map(|r| Some(get(r.1).evaluations as u32)));
+        }
+        c.float("noncruise_energy_kwh", "kWh", rows.iter().map(|r| Some(r.1.noncruise / 3.6e6)))
+            .float("paper_noncruise_energy_kwh", "kWh", rows.iter().map(|r| Some(r.1.paper_noncruise / 3.6e6)))
+            .float("saving_kwh", "kWh", rows.iter().map(|r| Some((r.1.paper_noncruise - r.1.noncruise) / 3.6e6)))
+            .float("range_with_reserve_km", "km", rows.iter().map(|r| r.1.range.map(|v| v / 1e3)))
+            .float("paper_range_with_reserve_km", "km", rows.iter().map(|r| r.1.paper_range.map(|v| v / 1e3)))
+            .float(
+                "range_gain_km",
+                "km",
+                rows.iter().map(|r| r.1.range.zip(r.1.paper_range).map(|(a, b)| (a - b) / 1e3)),
+            );
+        vec![("optimal", c)]
+    }
+
+    fn keeps(&self, plan: &Plan) -> bool {
+        plan.outputs.plots
+    }
+
+    fn finish(&self, plan: &Plan, dir: &Path, kept: &[Optimum]) -> Result<Option<String>, String> {
+        if plan.outputs.plots {
+            if let Some((o, f)) = kept.iter().find_map(|o| o.result.as_ref().ok().map(|f| (o, f))) {
+                figures(&dir.join("plots"), &o.aircraft_id, f)?;
+            }
+        }
+        Ok(None)
+    }
+}
+
+fn objective_name(o: Objective) -> &'static str {
+    match o {
+        Objective::Energy => "energy",
+        Objective::Range => "range",
+    }
+}
+
+/// The optimal and Table 5's transitions side by side: altitude, speed and drawn power in time.
+fn figures(dir: &Path, id: &str, f: &OptimumFlown) -> Result<(), String> {
+    use crate::output::plots::{figure, Panel, Series};
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut panels = Vec::new();
+    for (which, paper, best) in &f.traces {
+        let name = match which {
+            Transition::Climb => "transition climb",
+            Transition::Descent => "transition descent",
+        };
+        let s = |k: usize, scale: f64| {
+            vec![
+                Series { name: "Table 5".into(), points: paper.iter().map(|p| (p[0], p[k] * scale)).collect() },
+                Series { name: "optimal".into(), points: best.iter().map(|p| (p[0], p[k] * scale)).collect() },
+            ]
+        };
+        panels.push(Panel::new(&format!("{name}: altitude"), "time, s", "altitude, m", s(1, 1.0)));
+        panels.push(Panel::new(&format!("{name}: speed"), "time, s", "horizontal speed, m/s", s(2, 1.0)));
+        panels.push(Panel::new(&format!("{name}: power"), "time, s", "drawn power, kW", s(3, 1e-3)));
+    }
+    figure(&dir.join("optimal_transition.png"), &format!("{id}: optimal transitions against Table 5's"), &panels, 3)
+}
+
+/// `optimal.parquet` from a finished folder, and a table of the savings.
+pub fn consolidate(dir: &Path) -> Result<String, String> {
+    let manifests = crate::output::aggregate::verified(dir)?;
+    let Some(df) = crate::output::aggregate::consolidate_kind(dir, &manifests, "optimal", &["case_index"])? else {
+        return Ok("optimal transition: no case could be built\n".into());
+    };
+    let err = |e: polars::prelude::PolarsError| format!("optimal: {e}");
+    let num = |name: &str| -> Result<Vec<f64>, String> {
+        let c = df.column(name).map_err(err)?.f64().map_err(err)?.clone();
+        Ok(c.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    };
+    let text = |name: &str| -> Result<Vec<String>, String> {
+        let c = df.column(name).map_err(err)?.str().map_err(err)?.clone();
+        Ok(c.iter().map(|v| v.unwrap_or("").to_string()).collect())
+    };
+    let (aircraft, case, objective) = (text("aircraft")?, text("case")?, text("objective")?);
+    let (paper, best, saving) = (num("paper_noncruise_energy_kwh")?, num("noncruise_energy_kwh")?, num("saving_kwh")?);
+    let (r0, r1) = (num("paper_range_with_reserve_km")?, num("range_with_reserve_km")?);
+    let mut s = String::new();
+    let _ = writeln!(s, "optimal transition (climb and vertical-landing descent) against Table 5's, main mission");
+    let _ = writeln!(
+        s,
+        "{:<22} {:<13} {:<9} {:>15} {:>15} {:>10} {:>14} {:>14}",
+        "aircraft", "case", "objective", "noncruise_kWh", "optimal_kWh", "saving_%", "range_km", "optimal_km"
+    );
+    for i in 0..df.height() {
+        let _ = writeln!(
+            s,
+            "{:<22} {:<13} {:<9} {:>15.2} {:>15.2} {:>10.1} {:>14.1} {:>14.1}",
+            aircraft[i],
+            case[i],
+            objective[i],
+            paper[i],
+            best[i],
+            100.0 * saving[i] / paper[i],
+            r0[i],
+            r1[i]
+        );
+    }
+    Ok(s)
+}

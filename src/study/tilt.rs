@@ -1,0 +1,139 @@
+//! The tilt study (`study = "tilt"`, paper Sec. 3.1): for each case, steady level flight with the
+//! tilting rotors held at each `[tilt]` shaft angle over a speed sweep, pitch solved
+//! (`mission::tilt`). A row per aircraft x case x shaft angle x speed in `tilt.parquet`, the
+//! figures of the first case, and a table of the speed range each shaft angle trims in.
+
+use super::Study;
+use crate::mission::tilt::{tilt_sweep, TiltPoint};
+use crate::output::columns::Columns;
+use crate::pipeline::file::Study as Kind;
+use crate::pipeline::{Case, Plan};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One case's sweep.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    pub aircraft_id: String,
+    pub case_id: String,
+    pub case_index: usize,
+    /// The points, or why the case could not be built.
+    pub points: Result<Vec<TiltPoint>, String>,
+}
+
+pub struct Tilt;
+
+impl Study for Tilt {
+    type Outcome = Sweep;
+
+    fn kind(&self) -> Kind {
+        Kind::Tilt
+    }
+
+    fn evaluate(&self, plan: &Plan, case: &Case) -> Sweep {
+        let t = &plan.tilt;
+        let shafts: Vec<f64> = t.shaft_deg.iter().map(|d| d.to_radians()).collect();
+        let points = plan.resolve(case).map(|(aircraft, params)| {
+            tilt_sweep(
+                &aircraft,
+                plan.settings.atmosphere,
+                params.main.cruise_altitude_m,
+                &shafts,
+                t.speed_step_mps,
+                t.max_speed_mps,
+            )
+        });
+        Sweep {
+            aircraft_id: plan.aircraft[case.aircraft].id.clone(),
+            case_id: case.id.clone(),
+            case_index: case.index,
+            points,
+        }
+    }
+
+    fn ids<'a>(&self, s: &'a Sweep) -> (&'a str, &'a str) {
+        (&s.aircraft_id, &s.case_id)
+    }
+
+    fn failure(&self, s: &Sweep) -> Option<String> {
+        s.points.as_ref().err().cloned()
+    }
+
+    fn tables(&self, _plan: &Plan, outcomes: &[&Sweep]) -> Vec<(&'static str, Columns)> {
+        let rows: Vec<(&Sweep, &TiltPoint)> =
+            outcomes.iter().flat_map(|s| s.points.iter().flatten().map(move |p| (*s, p))).collect();
+        let mut c = Columns::new();
+        c.text("case", rows.iter().map(|r| Some(r.0.case_id.as_str())))
+            .uint("case_index", rows.iter().map(|r| Some(r.0.case_index as u32)))
+            .float("shaft_deg", "deg", rows.iter().map(|r| Some(r.1.shaft.to_degrees())))
+            .float("velocity_mps", "m/s", rows.iter().map(|r| Some(r.1.speed)))
+            .boolean("feasible", rows.iter().map(|r| Some(r.1.feasible)))
+            .text("reason", rows.iter().map(|r| Some(r.1.reason.as_str())));
+        let num = |v: f64| v.is_finite().then_some(v);
+        c.float("lift_ratio", "1", rows.iter().map(|r| num(r.1.lift_ratio)))
+            .float("pitch_deg", "deg", rows.iter().map(|r| num(r.1.pitch.to_degrees())))
+            .float("total_power_kw", "kW", rows.iter().map(|r| num(r.1.total_power / 1e3)))
+            .float("front_power_kw", "kW", rows.iter().map(|r| num(r.1.front_power / 1e3)))
+            .float("rear_power_kw", "kW", rows.iter().map(|r| num(r.1.rear_power / 1e3)));
+        vec![("tilt", c)]
+    }
+
+    fn keeps(&self, _plan: &Plan) -> bool {
+        true
+    }
+
+    fn finish(&self, plan: &Plan, dir: &Path, kept: &[Sweep]) -> Result<Option<String>, String> {
+        let Some((first, points)) = kept.iter().find_map(|s| s.points.as_ref().ok().map(|p| (s, p))) else {
+            return Ok(None);
+        };
+        if plan.outputs.plots {
+            crate::output::figures::tilt_figures(&dir.join("plots"), points)?;
+        }
+        Ok(Some(table(&first.case_id, points)))
+    }
+}
+
+/// `tilt.parquet` from a finished folder, and a line saying what it holds.
+pub fn consolidate(dir: &Path) -> Result<String, String> {
+    let manifests = crate::output::aggregate::verified(dir)?;
+    let rows = crate::output::aggregate::consolidate_kind(dir, &manifests, "tilt", &["case_index"])?
+        .map_or(0, |df| df.height());
+    let cases: usize = manifests.iter().map(|m| m.cases).sum();
+    Ok(format!("tilt study: {rows} steady states over {cases} cases in tilt.parquet\n"))
+}
+/// Per shaft angle: the speeds it trims at, and the state at the fastest.
+pub fn table(case: &str, points: &[TiltPoint]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "tilt study, case {case}: steady level flight, pitch solved (rotor power)");
+    let _ = writeln!(
+        s,
+        "{:>9} {:>10} {:>10} {:>11} {:>10} {:>10}  beyond",
+        "shaft_deg", "trims_from", "trims_to", "lift_ratio", "pitch_deg", "power_kW"
+    );
+    let mut shafts: Vec<f64> = Vec::new();
+    for p in points {
+        if !shafts.contains(&p.shaft) {
+            shafts.push(p.shaft);
+        }
+    }
+    for sh in shafts {
+        let ok: Vec<&TiltPoint> = points.iter().filter(|p| p.shaft == sh && p.feasible).collect();
+        let (Some(lo), Some(hi)) = (ok.first(), ok.last()) else {
+            let _ = writeln!(s, "{:>9.0}  never trims", sh.to_degrees());
+            continue;
+        };
+        let next =
+            points.iter().find(|p| p.shaft == sh && p.speed > hi.speed).map_or(String::new(), |p| p.reason.clone());
+        let _ = writeln!(
+            s,
+            "{:>9.0} {:>10.0} {:>10.0} {:>11.3} {:>10.2} {:>10.1}  {next}",
+            sh.to_degrees(),
+            lo.speed,
+            hi.speed,
+            hi.lift_ratio,
+            hi.pitch.to_degrees(),
+            hi.total_power / 1e3
+        );
+    }
+    s
+}

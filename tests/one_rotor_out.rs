@@ -1,0 +1,101 @@
+//! One rotor out (`study = "oei"`): a symmetric layout carries the loss with the thrust statics
+//! predict, a layout without redundancy cannot, and the study runs through the batch machinery
+//! (shards, staged outputs) like any other.
+
+use evtol_mission::catalog;
+use evtol_mission::mission::evaluate::Settings;
+use evtol_mission::mission::fly::{flag, fly_segment};
+use evtol_mission::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
+use evtol_mission::physics::atmosphere::Atmosphere;
+use evtol_mission::study::oei::{assess, rotors_lost, without};
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn a_symmetric_layout_carries_a_failed_rotor_with_the_thrust_statics_predict() {
+    // The generic aircraft: four front tilt rotors at +3 m, four rear lift rotors at -3 m. In the
+    // held-level hover the trim has three unknowns (front x and z, rear z) for three equations
+    // (Fx, Fz, M), so each group's total thrust is fixed by statics whatever its count: with
+    // equal arms each group carries half the vertical force. Losing a front rotor and its mirror
+    // leaves two front rotors, which must each carry twice what they did; the rear is unchanged.
+    let a = catalog::load(Path::new("catalog/generic-tilt.toml")).unwrap();
+    let params = MissionParams::default();
+    let plan = params.plan(Mission::Main, Landing::Vertical);
+    let hover = plan.iter().find(|s| s.kind == SegmentKind::HoverClimb).unwrap();
+    let front = a.groups.iter().position(|g| g.name == "front_tilt").unwrap();
+    assert_eq!((a.groups[front].count, rotors_lost(a.groups[front].count)), (4, 2));
+    let degraded = without(&a, front, 2);
+    let intact = fly_segment(&a, hover, Atmosphere::PaperConstant, 0.1, true);
+    let after = fly_segment(&degraded, hover, Atmosphere::PaperConstant, 0.1, true);
+    assert!(after.trace.flags.iter().all(|f| f & flag::FAILING == 0), "trims with two front rotors");
+    let rear = 1;
+    for i in 0..intact.trace.len() {
+        let per = |r: &evtol_mission::mission::fly::SegmentResult, g: usize, n: f64| r.trace.groups[g].thrust[i] / n;
+        let (f0, f1) = (per(&intact, front, 4.0), per(&after, front, 2.0));
+        assert!((f1 / f0 - 2.0).abs() < 1e-9, "step {i}: front rotor {f1} N against {f0} N");
+        assert!((per(&after, rear, 4.0) / per(&intact, rear, 4.0) - 1.0).abs() < 1e-9);
+    }
+    // 2 x W/8 per front rotor in hover: the margin to the 20 kN limit is 1 - W / (4 x 20 kN)
+    // within the few per cent the climb's wing drag adds.
+    let w = a.mass * evtol_mission::physics::G;
+    let rows = assess(&a, &params, Landing::Vertical, Settings::default());
+    let row = rows.iter().find(|r| r.segment == SegmentKind::HoverClimb && r.failed_group == "front_tilt").unwrap();
+    let hand = 1.0 - w / 4.0 / 20_000.0;
+    let margin = row.worst_thrust_margin.unwrap();
+    assert!(row.infeasible_steps == 0 && margin < hand && margin > hand - 0.05, "{margin} against {hand}");
+    assert!(row.peak_power.unwrap() > row.intact_peak_power, "the same thrust on less disk area costs power");
+}
+
+#[test]
+fn a_layout_without_redundancy_cannot_survive_the_loss_and_says_why() {
+    // Alia-like: two lift rotors ahead of the wing, two behind. A failure ahead takes its mirror
+    // with it: no lift rotor is left ahead of the CG, no pitching moment can be balanced in the
+    // hover, and the first step already cannot trim.
+    let a = catalog::load(Path::new("catalog/alia-250-like.toml")).unwrap();
+    let params = MissionParams::default();
+    let rows = assess(&a, &params, Landing::NonVertical, Settings::default());
+    let row = rows.iter().find(|r| r.segment == SegmentKind::HoverClimb && r.failed_group == "lift_front").unwrap();
+    assert_eq!(row.lost, 2);
+    assert_eq!(row.infeasible_steps, row.steps, "no step of the take-off can be flown");
+    assert_eq!(row.first_infeasible_t, Some(0.0));
+    assert_eq!(row.reason, "no_trim");
+    assert!(row.peak_power.is_none() && row.worst_thrust_margin.is_none(), "nothing trimmed to report");
+    // The intact cruise does not need the lift rotors: losing them there is survivable.
+    let cruise = rows.iter().find(|r| r.segment == SegmentKind::Cruise && r.failed_group == "lift_front").unwrap();
+    assert_eq!(cruise.infeasible_steps, 0);
+}
+
+#[test]
+fn the_study_runs_sharded_and_whole_to_the_same_table() {
+    let dir = std::env::temp_dir().join(format!("evtol-oei-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("oei.toml");
+    let catalog = Path::new(env!("CARGO_MANIFEST_DIR")).join("catalog");
+    std::fs::write(
+        &p,
+        format!(
+            "study = \"oei\"\ncatalog = {:?}\naircraft = [\"s4-like\", \"generic-tilt\"]\n[[sweep]]\n[sweep.parameters]\nmass_kg = [2000, 2177]\n",
+            catalog.display().to_string()
+        ),
+    )
+    .unwrap();
+    let evtol = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_evtol")).args(args).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let whole = dir.join("whole");
+    let shards = dir.join("shards");
+    let table = evtol(&["run", p.to_str().unwrap(), "--out", whole.to_str().unwrap(), "--quiet"]);
+    for k in ["1/2", "2/2"] {
+        evtol(&["run", p.to_str().unwrap(), "--out", shards.to_str().unwrap(), "--shard", k, "--quiet"]);
+    }
+    let aggregated = evtol(&["aggregate", shards.to_str().unwrap(), "--quiet"]);
+    assert!(table.is_empty() && aggregated.is_empty(), "quiet");
+    for f in ["oei.parquet", "oei_fleet.parquet"] {
+        let (a, b) = (std::fs::read(whole.join(f)).unwrap(), std::fs::read(shards.join(f)).unwrap());
+        assert!(a == b, "{f}: sharded and whole runs differ");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
