@@ -99,3 +99,21 @@ fn the_study_runs_sharded_and_whole_to_the_same_table() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_mission_run_with_outputs_oei_says_oei_ok_per_main_mission() {
+    // pipelines/fleet.toml asks for it: Alia-like cannot lose a lift pair, the generic aircraft
+    // (four rotors a group) can lose any pair in every phase; the reserve rows carry none.
+    let plan = evtol_mission::pipeline::Plan::load(Path::new("pipelines/fleet.toml")).unwrap();
+    assert!(plan.outputs.oei);
+    let verdict = |id: &str| {
+        let case = plan.cases.iter().find(|c| plan.aircraft[c.aircraft].id == id).unwrap();
+        let evtol_mission::pipeline::Outcome::Flown { results, .. } = plan.evaluate_case(case).outcome else {
+            panic!()
+        };
+        results.iter().map(|m| (m.mission, m.oei_ok)).collect::<Vec<_>>()
+    };
+    assert!(verdict("alia-250-like").contains(&(Mission::Main, Some(false))));
+    let generic = verdict("generic-tilt");
+    assert!(generic.iter().all(|(m, ok)| *ok == if *m == Mission::Main { Some(true) } else { None }), "{generic:?}");
+}

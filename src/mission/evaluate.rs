@@ -127,6 +127,9 @@ pub struct MissionResult {
     pub reserve_rule: String,
     /// The mission's cruise speed, m/s.
     pub cruise_speed: f64,
+    /// Main mission, with `[outputs] oei`: whether every single rotor failure (its mirror with
+    /// it off the centre line) in every phase can be survived (`mission::oei`).
+    pub oei_ok: Option<bool>,
 }
 
 impl MissionResult {
@@ -350,6 +353,7 @@ pub fn evaluate(
             binding: run.as_ref().and_then(|p| p.binding.clone()),
             reserve_rule: params.reserve_rule.describe(f),
             cruise_speed: params.speed(mission),
+            oei_ok: None,
         };
         if let Some(msg) = &unflyable {
             r.fail(msg.clone());

@@ -4,6 +4,7 @@
 pub mod endurance;
 pub mod evaluate;
 pub mod fly;
+pub mod oei;
 pub mod pack;
 pub mod plan;
 pub mod tilt;

@@ -174,6 +174,7 @@ impl Builder<'_> {
             .float("binding_limit_t_s", "s", rows.iter().map(|x| x.m.and_then(|m| m.binding.as_ref()).map(|b| b.t)));
         c.float("hover_rotor_power_kw", "kW", f(&|m| m.hover_rotor_power / 1e3))
             .float("cruise_rotor_power_kw", "kW", f(&|m| m.cruise_rotor_power / 1e3))
+            .boolean("oei_ok", rows.iter().map(|x| x.m.and_then(|m| m.oei_ok)))
             .text("status", rows.iter().map(|x| Some(x.m.map_or("failed", |m| m.status.name()))))
             .text(
                 "reason",

@@ -125,11 +125,15 @@ pub struct OutputsSpec {
     /// PNG charts of the paper's figures in `plots/` (runs of at most 32 cases).
     #[serde(default)]
     pub plots: bool,
+    /// Also fly each main mission with one rotor out per group (`study = "oei"`'s check):
+    /// `oei_ok` in the summary and fleet tables.
+    #[serde(default)]
+    pub oei: bool,
 }
 
 impl Default for OutputsSpec {
     fn default() -> Self {
-        OutputsSpec { traces: true, rotors: true, chunk_cases: default_chunk(), plots: false }
+        OutputsSpec { traces: true, rotors: true, chunk_cases: default_chunk(), plots: false, oei: false }
     }
 }
 
@@ -176,7 +180,7 @@ impl Default for OptimalSpec {
             max_vertical_g: 0.1,
             max_pitch_deg: 15.0,
             max_vertical_speed_mps: 7.62,
-            max_evaluations: 400,
+            max_evaluations: 1500,
         }
     }
 }

@@ -7,7 +7,7 @@ pub mod file;
 pub mod variants;
 
 use crate::catalog::{self, Aircraft, CatalogError};
-use crate::mission::evaluate::{evaluate, MissionResult, Settings};
+use crate::mission::evaluate::{design_incidence, evaluate, MissionResult, Settings};
 use crate::mission::plan::{Landing, Mission, MissionParams};
 use file::{LandingChoice, OptimalSpec, OutputsSpec, PipelineSpec, Study, TiltSpec};
 use rayon::prelude::*;
@@ -414,7 +414,16 @@ impl Plan {
                 let results = self
                     .landings_for(&aircraft)
                     .par_iter()
-                    .map(|&landing| evaluate(&aircraft, &params, landing, self.settings))
+                    .map(|&landing| {
+                        let (mut main, reserve) = evaluate(&aircraft, &params, landing, self.settings);
+                        if self.outputs.oei {
+                            let mut designed = aircraft.clone();
+                            design_incidence(&mut designed, &params, self.settings.atmosphere);
+                            let rows = crate::mission::oei::assess(&designed, &params, landing, self.settings);
+                            main.oei_ok = Some(crate::mission::oei::survivable(&rows));
+                        }
+                        (main, reserve)
+                    })
                     .collect::<Vec<_>>()
                     .into_iter()
                     .flat_map(|(m, r)| [m, r])

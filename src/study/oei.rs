@@ -13,40 +13,14 @@
 //! one is on the centre line and loses only itself.
 
 use super::Study;
-use crate::catalog::Aircraft;
-use crate::mission::evaluate::{design_incidence, Settings};
-use crate::mission::fly::{flag, fly_segment_keeping, Keep, SegmentResult};
-use crate::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
+use crate::mission::evaluate::design_incidence;
+pub use crate::mission::oei::{assess, rotors_lost, survivable, without, Row};
+use crate::mission::plan::SegmentKind;
 use crate::output::columns::Columns;
-use crate::physics::trim::Layout;
 use crate::pipeline::file::Study as Kind;
 use crate::pipeline::{Case, Plan};
-use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// One segment of the main mission with one group's failure.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Row {
-    pub landing: Landing,
-    pub segment: SegmentKind,
-    /// The group the failed rotor belongs to.
-    pub failed_group: String,
-    /// Rotors taken out (the failed one and, off the centre line, its mirror).
-    pub lost: usize,
-    pub steps: usize,
-    pub infeasible_steps: usize,
-    /// Time of the first step that cannot be flown, from the segment's start, s.
-    pub first_infeasible_t: Option<f64>,
-    /// Why, in flag names (no_trim, thrust_limit, blade_stall, power_limit).
-    pub reason: String,
-    /// Over the steps that trim: the least thrust margin of the remaining rotors, 1 - T / T_max,
-    /// and the peak drawn power, W (None where no step trims).
-    pub worst_thrust_margin: Option<f64>,
-    pub peak_power: Option<f64>,
-    /// The intact aircraft's peak drawn power, W.
-    pub intact_peak_power: f64,
-}
 
 /// One case's assessment.
 #[derive(Debug, Clone)]
@@ -55,82 +29,6 @@ pub struct Assessment {
     pub case_id: String,
     pub case_index: usize,
     pub rows: Result<Vec<Row>, String>,
-}
-
-/// How many rotors a failure in a group of `count` takes out: its mirror with it off the centre
-/// line (two or more), itself alone on it (one).
-pub fn rotors_lost(count: usize) -> usize {
-    if count >= 2 {
-        2
-    } else {
-        1
-    }
-}
-
-/// The aircraft with `lost` rotors of group `g` gone: thrust capacity and disk area with them,
-/// the group removed where none is left.
-pub fn without(aircraft: &Aircraft, g: usize, lost: usize) -> Aircraft {
-    let mut a = aircraft.clone();
-    let mut geometry = a.layout.groups.clone();
-    if a.groups[g].count > lost {
-        a.groups[g].count -= lost;
-        geometry[g].disk_area = a.groups[g].count as f64 * a.groups[g].rotor.disk_area();
-    } else {
-        a.groups.remove(g);
-        geometry.remove(g);
-    }
-    a.layout = Layout::new(geometry);
-    a
-}
-
-/// Over the steps that trim: the least thrust margin over the groups, 1 - T_rotor / T_max, and
-/// the peak rotor power, W (None if no step trims).
-fn trimmed(a: &Aircraft, s: &SegmentResult) -> (Option<f64>, Option<f64>) {
-    let t = &s.trace;
-    let ok: Vec<usize> = (0..t.len()).filter(|&i| t.flags[i] & flag::FAILING == 0).collect();
-    let margin = ok
-        .iter()
-        .flat_map(|&i| {
-            a.groups.iter().zip(&t.groups).map(move |(g, gt)| 1.0 - gt.thrust[i] / g.count as f64 / g.max_thrust)
-        })
-        .reduce(f64::min);
-    let peak = ok.iter().map(|&i| t.power[i]).reduce(f64::max);
-    (margin, peak)
-}
-
-/// The main mission of one landing with every group's failure, segment by segment.
-pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, settings: Settings) -> Vec<Row> {
-    let atm = settings.atmosphere;
-    let eta = settings.basis.efficiency(aircraft);
-    let segments = params.plan(Mission::Main, landing);
-    let fly = |a: &Aircraft, keep| -> Vec<SegmentResult> {
-        segments.par_iter().map(|s| fly_segment_keeping(a, s, atm, params.dt_s, keep)).collect()
-    };
-    let intact = fly(aircraft, Keep::Totals);
-    let mut rows = Vec::new();
-    for (g, group) in aircraft.groups.iter().enumerate() {
-        let lost = rotors_lost(group.count);
-        let degraded = without(aircraft, g, lost);
-        for (flown, whole) in fly(&degraded, Keep::Everything).iter().zip(&intact) {
-            let failing: Vec<&u32> = flown.trace.flags.iter().filter(|f| *f & flag::FAILING != 0).collect();
-            let union = failing.iter().fold(0, |u, f| u | **f);
-            let (margin, peak) = trimmed(&degraded, flown);
-            rows.push(Row {
-                landing,
-                segment: flown.kind,
-                failed_group: group.name.clone(),
-                lost,
-                steps: flown.trace.len(),
-                infeasible_steps: failing.len(),
-                first_infeasible_t: flown.first_failure,
-                reason: flag::names(union & flag::FAILING).join("+"),
-                worst_thrust_margin: margin,
-                peak_power: peak.map(|p| p / eta),
-                intact_peak_power: whole.peak_power / eta,
-            });
-        }
-    }
-    rows
 }
 
 pub struct Oei;

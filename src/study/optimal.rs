@@ -138,7 +138,16 @@ pub fn fly_candidate(
         let Some(seg) = plan.iter().find(|s| s.kind == which.kind()) else { continue };
         let r = fly_segment(aircraft, seg, settings.atmosphere, params.dt_s, true);
         energy += r.energy / eta;
-        broken += limits.broken(&r);
+        // Comfort binds the main mission; the reserve (an emergency) need only trim within its
+        // rotors' limits: its transitions are Table 1's shorter ones on the same coefficients,
+        // and Table 5's own pass 0.5 g there.
+        let lim = match m {
+            Mission::Main => *limits,
+            Mission::Reserve => {
+                Limits { ax: f64::INFINITY, az: f64::INFINITY, pitch: f64::INFINITY, vz: f64::INFINITY }
+            }
+        };
+        broken += lim.broken(&r);
     }
     (energy, broken)
 }
