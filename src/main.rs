@@ -1,6 +1,7 @@
-//! `evtol`: run a pipeline, aggregate a sharded run, or check catalog files. Parses, runs, maps
-//! outcomes to exit codes: 0 all good, 1 an input or I/O error, 2 a usage error (clap), 3 a run
-//! in which some cases failed (their rows say why).
+//! `evtol`: run a pipeline, aggregate a sharded run, compare two runs, or check catalog files.
+//! Parses, runs, maps outcomes to exit codes: 0 all good, 1 an input or I/O error, 2 a usage
+//! error (clap), 3 a run in which some cases failed (their rows say why), 4 a comparison that
+//! alerts (a regression, or a change over `--fail-above`).
 
 use clap::{Parser, Subcommand};
 use evtol_mission::{batch, catalog, pipeline};
@@ -54,6 +55,24 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Compare two mission runs' fleet tables: new, missing and changed rows, regressions
+    /// (ok -> failed), which inputs changed. Writes NEW/compare.parquet; exits 4 on a regression
+    /// or, with --fail-above, on any relative change beyond it.
+    Compare {
+        base: PathBuf,
+        new: PathBuf,
+        /// Alert (exit 4) when any value changes by more than this fraction (0.01: 1 %).
+        #[arg(long, value_name = "FRACTION")]
+        fail_above: Option<f64>,
+        /// Compare runs whose settings (power basis, atmosphere, step) differ.
+        #[arg(long)]
+        allow_settings_change: bool,
+        /// Where to write the comparison (default NEW/compare.parquet).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Validate aircraft files, or every *.toml in a folder.
     Check {
         #[arg(required = true)]
@@ -102,6 +121,25 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
+        Command::Compare { base, new, fail_above, allow_settings_change, out, quiet } => {
+            if fail_above.is_some_and(|f| !(f.is_finite() && f >= 0.0)) {
+                eprintln!("evtol compare: --fail-above must be a fraction >= 0 (0.01 is 1 %)");
+                return ExitCode::from(2);
+            }
+            let out = out.unwrap_or_else(|| new.join("compare.parquet"));
+            match evtol_mission::output::compare::run(&base, &new, &out, fail_above, allow_settings_change) {
+                Ok(report) => {
+                    if !quiet {
+                        print!("{}", report.text);
+                    }
+                    ExitCode::from(if report.alert { 4 } else { 0 })
+                }
+                Err(e) => {
+                    eprintln!("evtol compare: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
         Command::Check { paths } => check(&paths),
     }
 }

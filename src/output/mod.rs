@@ -3,6 +3,7 @@
 
 pub mod aggregate;
 pub mod columns;
+pub mod compare;
 pub mod figures;
 pub mod manifest;
 pub mod parts;

@@ -41,6 +41,7 @@ pub const OWN_ENTRIES: &[&str] = &[
     "oei.parquet",
     "oei_fleet.parquet",
     "optimal.parquet",
+    "compare.parquet",
 ];
 
 /// The consolidated outputs of a whole run (a shard run into the folder makes them stale).
@@ -52,6 +53,7 @@ pub const AGGREGATES: &[&str] = &[
     "oei.parquet",
     "oei_fleet.parquet",
     "optimal.parquet",
+    "compare.parquet",
     "plots",
 ];
 

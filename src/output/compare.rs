@@ -1,0 +1,316 @@
+//! `evtol compare BASE NEW`: what changed between two mission runs. Their fleet tables are
+//! joined on aircraft, case, mission and landing; rows only in NEW are new, rows only in BASE
+//! missing, and every number the two share is compared, absolute and relative; a status that
+//! goes from ok (or warning) to failed is a regression whatever the numbers. The runs' manifests
+//! say which inputs changed (the pipeline's hash, each aircraft file's), and runs with different
+//! settings (power basis, atmosphere, step) are refused unless allowed.
+
+use super::columns::Columns;
+use super::manifest::{read_complete, Manifest};
+use polars::prelude::*;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One fleet row: its key, status, and numbers by column name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FleetRow {
+    pub status: String,
+    pub values: BTreeMap<String, f64>,
+}
+
+/// (aircraft, case, mission, landing).
+pub type Key = (String, String, String, String);
+
+/// A run's fleet table, keyed.
+pub type Fleet = BTreeMap<Key, FleetRow>;
+
+/// How a row changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Change {
+    New,
+    Missing,
+    Changed,
+    Same,
+}
+
+impl Change {
+    pub fn name(self) -> &'static str {
+        match self {
+            Change::New => "new",
+            Change::Missing => "missing",
+            Change::Changed => "changed",
+            Change::Same => "same",
+        }
+    }
+}
+
+/// One compared value (or a new or missing row, with no column).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Delta {
+    pub key: Key,
+    pub change: Change,
+    pub column: Option<String>,
+    pub base: Option<f64>,
+    pub new: Option<f64>,
+    pub base_status: Option<String>,
+    pub new_status: Option<String>,
+}
+
+impl Delta {
+    /// new - base.
+    pub fn absolute(&self) -> Option<f64> {
+        Some(self.new? - self.base?)
+    }
+
+    /// (new - base) / |base|; 0 when both are 0, infinite when only base is.
+    pub fn relative(&self) -> Option<f64> {
+        let (b, n) = (self.base?, self.new?);
+        Some(if b == n {
+            0.0
+        } else if b == 0.0 {
+            f64::INFINITY
+        } else {
+            (n - b) / b.abs()
+        })
+    }
+
+    /// ok or warning before, failed now.
+    pub fn regression(&self) -> bool {
+        self.base_status.as_deref().is_some_and(|s| s != "failed") && self.new_status.as_deref() == Some("failed")
+    }
+}
+
+/// Columns that are inputs or bookkeeping, not results: not compared.
+fn compared(column: &str) -> bool {
+    !(column.starts_with("p_") || column == "case_index")
+}
+
+/// Compares two fleets: a delta per shared number of every row in both (a row whose value is
+/// null on one side and a number on the other counts as changed), and one per new or missing row.
+pub fn compare(base: &Fleet, new: &Fleet) -> Vec<Delta> {
+    let mut out = Vec::new();
+    for (key, b) in base {
+        let Some(n) = new.get(key) else {
+            out.push(Delta {
+                key: key.clone(),
+                change: Change::Missing,
+                column: None,
+                base: None,
+                new: None,
+                base_status: Some(b.status.clone()),
+                new_status: None,
+            });
+            continue;
+        };
+        let columns: Vec<&String> = b.values.keys().filter(|c| n.values.contains_key(*c)).collect();
+        for c in columns {
+            let (bv, nv) = (b.values[c], n.values[c]);
+            let same = bv == nv || (bv.is_nan() && nv.is_nan());
+            out.push(Delta {
+                key: key.clone(),
+                change: if same { Change::Same } else { Change::Changed },
+                column: Some(c.clone()),
+                base: (!bv.is_nan()).then_some(bv),
+                new: (!nv.is_nan()).then_some(nv),
+                base_status: Some(b.status.clone()),
+                new_status: Some(n.status.clone()),
+            });
+        }
+    }
+    for (key, n) in new.iter().filter(|(k, _)| !base.contains_key(*k)) {
+        out.push(Delta {
+            key: key.clone(),
+            change: Change::New,
+            column: None,
+            base: None,
+            new: None,
+            base_status: None,
+            new_status: Some(n.status.clone()),
+        });
+    }
+    out
+}
+
+/// Reads a run's fleet table.
+pub fn read_fleet(dir: &Path) -> Result<Fleet, String> {
+    let path = dir.join("fleet.parquet");
+    let err = |e: PolarsError| format!("{}: {e}", path.display());
+    let file = std::fs::File::open(&path)
+        .map_err(|e| format!("{}: {e} (is this a finished mission run's folder?)", path.display()))?;
+    let df = ParquetReader::new(file).finish().map_err(err)?;
+    let text = |name: &str| -> Result<Vec<String>, String> {
+        let c = df.column(name).map_err(err)?.str().map_err(err)?.clone();
+        Ok(c.iter().map(|v| v.unwrap_or("").to_string()).collect())
+    };
+    let (aircraft, case, mission, landing, status) =
+        (text("aircraft")?, text("case")?, text("mission")?, text("landing")?, text("status")?);
+    let mut numbers: Vec<(String, Vec<f64>)> = Vec::new();
+    for c in df.columns() {
+        let name = c.name().to_string();
+        if !compared(&name) {
+            continue;
+        }
+        if let Ok(f) = c.f64() {
+            numbers.push((name, f.iter().map(|v| v.unwrap_or(f64::NAN)).collect()));
+        }
+    }
+    let mut fleet = Fleet::new();
+    for i in 0..df.height() {
+        let key = (aircraft[i].clone(), case[i].clone(), mission[i].clone(), landing[i].clone());
+        let values = numbers.iter().map(|(n, v)| (n.clone(), v[i])).collect();
+        fleet.insert(key, FleetRow { status: status[i].clone(), values });
+    }
+    Ok(fleet)
+}
+
+/// What differs between two runs' inputs and settings, in words.
+pub struct Inputs {
+    pub settings_differ: Option<String>,
+    pub changes: Vec<String>,
+}
+
+fn hashes(m: &Manifest) -> BTreeMap<String, String> {
+    m.catalog_sha256.split(',').filter_map(|p| p.split_once('=')).map(|(a, h)| (a.to_string(), h.to_string())).collect()
+}
+
+/// The inputs of two runs, from their manifests.
+pub fn inputs(base: &Manifest, new: &Manifest) -> Inputs {
+    let mut changes = Vec::new();
+    if base.pipeline_sha256 != new.pipeline_sha256 {
+        changes.push(format!(
+            "pipeline {} changed (sha256 {:.12} -> {:.12})",
+            new.pipeline, base.pipeline_sha256, new.pipeline_sha256
+        ));
+    }
+    let (b, n) = (hashes(base), hashes(new));
+    for (id, h) in &n {
+        match b.get(id) {
+            None => changes.push(format!("aircraft {id}: new")),
+            Some(old) if old != h => changes.push(format!("aircraft {id}: file changed (sha256 {old:.12} -> {h:.12})")),
+            _ => {}
+        }
+    }
+    for id in b.keys().filter(|id| !n.contains_key(*id)) {
+        changes.push(format!("aircraft {id}: no longer in the run"));
+    }
+    if base.version != new.version {
+        changes.push(format!("evtol {} -> {}", base.version, new.version));
+    }
+    let settings_differ = (base.settings != new.settings).then(|| format!("{} -> {}", base.settings, new.settings));
+    Inputs { settings_differ, changes }
+}
+
+/// What `evtol compare` found.
+pub struct Report {
+    pub text: String,
+    /// Whether the comparison should alert: a regression, or a change over the threshold.
+    pub alert: bool,
+}
+
+/// Compares two run folders, writes `compare.parquet` into `out`, and reports.
+pub fn run(
+    base_dir: &Path,
+    new_dir: &Path,
+    out: &Path,
+    fail_above: Option<f64>,
+    allow_settings: bool,
+) -> Result<Report, String> {
+    let first = |d: &Path| -> Result<Manifest, String> {
+        let m = read_complete(d)?;
+        match m.first() {
+            Some(m) if m.study == "missions" => Ok(m.clone()),
+            Some(m) => Err(format!("{}: a {} study; compare reads mission runs", d.display(), m.study)),
+            None => Err(format!("{}: no manifest", d.display())),
+        }
+    };
+    let (mb, mn) = (first(base_dir)?, first(new_dir)?);
+    let inputs = inputs(&mb, &mn);
+    if let (Some(d), false) = (&inputs.settings_differ, allow_settings) {
+        return Err(format!("the runs' settings differ ({d}): their numbers are not comparable; pass --allow-settings-change to compare anyway"));
+    }
+    let deltas = compare(&read_fleet(base_dir)?, &read_fleet(new_dir)?);
+    write(out, &deltas, &mn)?;
+    let mut s = String::new();
+    let count = |c: Change| {
+        let mut keys: Vec<&Key> = deltas.iter().filter(|d| d.change == c).map(|d| &d.key).collect();
+        keys.dedup();
+        keys.len()
+    };
+    let regressions: Vec<&Delta> = {
+        let mut v: Vec<&Delta> = deltas.iter().filter(|d| d.regression()).collect();
+        v.dedup_by(|a, b| a.key == b.key);
+        v
+    };
+    let _ = writeln!(s, "compare {} -> {}", base_dir.display(), new_dir.display());
+    for c in &inputs.changes {
+        let _ = writeln!(s, "  input: {c}");
+    }
+    if let Some(d) = &inputs.settings_differ {
+        let _ = writeln!(s, "  settings: {d} (allowed)");
+    }
+    let _ = writeln!(
+        s,
+        "rows: {} changed, {} new, {} missing, {} regressed (ok -> failed)",
+        count(Change::Changed),
+        count(Change::New),
+        count(Change::Missing),
+        regressions.len()
+    );
+    for r in &regressions {
+        let _ = writeln!(s, "  regression: {} {} {} {}", r.key.0, r.key.1, r.key.2, r.key.3);
+    }
+    let mut changed: Vec<&Delta> = deltas.iter().filter(|d| d.change == Change::Changed).collect();
+    changed.sort_by(|a, b| {
+        let m = |d: &Delta| d.relative().map_or(f64::INFINITY, f64::abs);
+        m(b).total_cmp(&m(a))
+    });
+    if !changed.is_empty() {
+        let _ = writeln!(s, "largest changes:");
+        let _ = writeln!(
+            s,
+            "  {:<22} {:<13} {:<8} {:<13} {:<30} {:>12} {:>12} {:>9}",
+            "aircraft", "case", "mission", "landing", "column", "base", "new", "change"
+        );
+        let show = |v: Option<f64>| v.map_or("null".to_string(), |x| format!("{x:.4}"));
+        for d in changed.iter().take(10) {
+            let rel = d.relative().map_or("-".to_string(), |r| format!("{:+.2} %", 100.0 * r));
+            let _ = writeln!(
+                s,
+                "  {:<22} {:<13} {:<8} {:<13} {:<30} {:>12} {:>12} {:>9}",
+                d.key.0,
+                d.key.1,
+                d.key.2,
+                d.key.3,
+                d.column.as_deref().unwrap_or(""),
+                show(d.base),
+                show(d.new),
+                rel
+            );
+        }
+    }
+    let over = fail_above.map_or(0, |t| changed.iter().filter(|d| d.relative().is_none_or(|r| r.abs() > t)).count());
+    if let Some(t) = fail_above {
+        let _ = writeln!(s, "{over} values changed by more than {} %", 100.0 * t);
+    }
+    let _ = writeln!(s, "wrote {}", out.display());
+    Ok(Report { text: s, alert: !regressions.is_empty() || over > 0 })
+}
+
+fn write(path: &Path, deltas: &[Delta], new: &Manifest) -> Result<(), String> {
+    let mut c = Columns::new();
+    c.text("aircraft", deltas.iter().map(|d| Some(d.key.0.as_str())))
+        .text("case", deltas.iter().map(|d| Some(d.key.1.as_str())))
+        .text("mission", deltas.iter().map(|d| Some(d.key.2.as_str())))
+        .text("landing", deltas.iter().map(|d| Some(d.key.3.as_str())))
+        .text("change", deltas.iter().map(|d| Some(d.change.name())))
+        .text("column", deltas.iter().map(|d| d.column.as_deref()))
+        .float("base", "", deltas.iter().map(|d| d.base))
+        .float("new", "", deltas.iter().map(|d| d.new))
+        .float("abs_change", "", deltas.iter().map(|d| d.absolute()))
+        .float("rel_change", "1", deltas.iter().map(|d| d.relative().filter(|r| r.is_finite())))
+        .text("base_status", deltas.iter().map(|d| d.base_status.as_deref()))
+        .text("new_status", deltas.iter().map(|d| d.new_status.as_deref()))
+        .boolean("regression", deltas.iter().map(|d| Some(d.regression())));
+    c.write(path, &new.metadata("")).map_err(|e| format!("{}: {e}", path.display()))
+}
