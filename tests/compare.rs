@@ -91,6 +91,11 @@ fn one_catalog_edit_shows_as_that_aircraft_changed_and_alerts_over_the_threshold
         "{}",
         rel("hover_power_kw")
     );
+    // The new run's report now carries the comparison beside its fleet table.
+    let page = std::fs::read_to_string(new.join("report.html")).unwrap();
+    assert!(
+        page.contains("id=\"comparison\"") && page.contains("id=\"fleet\"") && page.contains("s4-like: file changed")
+    );
     // Within a 10 % threshold nothing alerts.
     assert_eq!(evtol(&["compare", base.to_str().unwrap(), new.to_str().unwrap(), "--fail-above", "0.1"]).0, 0);
     // Another power basis: refused, then allowed.

@@ -293,7 +293,9 @@ pub fn run(
     if let Some(t) = fail_above {
         let _ = writeln!(s, "{over} values changed by more than {} %", 100.0 * t);
     }
-    let _ = writeln!(s, "wrote {}", out.display());
+    // The new run's report gains the comparison.
+    super::report::write(new_dir, &super::report::read_fleet(new_dir)?, Some(&s))?;
+    let _ = writeln!(s, "wrote {} and {}", out.display(), new_dir.join("report.html").display());
     Ok(Report { text: s, alert: !regressions.is_empty() || over > 0 })
 }
 

@@ -11,4 +11,5 @@ pub mod place;
 pub mod plots;
 #[cfg(feature = "rerun")]
 pub mod record;
+pub mod report;
 pub mod table;

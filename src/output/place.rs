@@ -42,6 +42,7 @@ pub const OWN_ENTRIES: &[&str] = &[
     "oei_fleet.parquet",
     "optimal.parquet",
     "compare.parquet",
+    "report.html",
 ];
 
 /// The consolidated outputs of a whole run (a shard run into the folder makes them stale).
@@ -54,6 +55,7 @@ pub const AGGREGATES: &[&str] = &[
     "oei_fleet.parquet",
     "optimal.parquet",
     "compare.parquet",
+    "report.html",
     "plots",
 ];
 

@@ -54,6 +54,8 @@ impl Study for Missions {
     fn finish(&self, plan: &Plan, dir: &Path, kept: &[CaseResult]) -> Result<Option<String>, String> {
         if plan.outputs.plots {
             crate::output::figures::mission_figures(&dir.join("plots"), kept)?;
+            // The report again, now with the charts.
+            crate::output::report::write(dir, &crate::output::report::read_fleet(dir)?, None)?;
         }
         Ok(None)
     }
@@ -80,8 +82,9 @@ pub fn failure(r: &CaseResult) -> Option<String> {
     }
 }
 
-/// The consolidated tables and the fleet table for the terminal.
+/// The consolidated tables, `report.html`, and the fleet table for the terminal.
 pub fn consolidate(dir: &Path) -> Result<String, String> {
     let fleet = crate::output::aggregate::aggregate(dir)?;
+    crate::output::report::write(dir, &fleet.frame, None)?;
     crate::output::table::render(&fleet.frame)
 }

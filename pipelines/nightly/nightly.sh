@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The nightly comparison: runs a pipeline into a dated folder, compares it with the previous
+# night's, and keeps the last KEEP runs. Exit 0 nothing alarming, 3 some cases failed, 4 the
+# comparison alerts (a regression, or a value moved by more than FAIL_ABOVE), 1 an error.
+#
+#   ROOT=/data/evtol-nightly PIPELINE=pipelines/fleet.toml bash pipelines/nightly/nightly.sh
+#
+# Environment: EVTOL (binary, default evtol), PIPELINE, ROOT (where the dated runs live),
+# KEEP (runs kept, default 14), FAIL_ABOVE (default 0.01: 1 %), NIGHTLY_DATE (default today, UTC).
+# Safe by construction: each night writes a new folder (--out of a path that does not exist, never
+# --force), and only folders this script names (ROOT/<pipeline>-YYYY-MM-DD holding an evtol
+# run marker) are ever removed.
+set -euo pipefail
+EVTOL="${EVTOL:-evtol}"
+: "${PIPELINE:?set PIPELINE, e.g. pipelines/fleet.toml}" "${ROOT:?set ROOT, the folder of dated runs}"
+KEEP="${KEEP:-14}"
+FAIL_ABOVE="${FAIL_ABOVE:-0.01}"
+DATE="${NIGHTLY_DATE:-$(date -u +%F)}"
+name="$(basename "$PIPELINE" .toml)"
+mkdir -p "$ROOT"
+out="$ROOT/$name-$DATE"
+if [ -e "$out" ]; then
+    echo "nightly: $out exists: tonight's run is done or under way" >&2
+    exit 1
+fi
+shopt -s nullglob
+# The newest earlier run that finished (its report exists: it was swapped into place whole).
+previous=""
+for d in "$ROOT/$name"-????-??-??; do
+    [ -f "$d/report.html" ] && previous="$d"
+done
+status=0
+"$EVTOL" run "$PIPELINE" --out "$out" --quiet || status=$?
+[ "$status" -eq 0 ] || [ "$status" -eq 3 ] || exit "$status"
+if [ -n "$previous" ]; then
+    code=0
+    "$EVTOL" compare "$previous" "$out" --fail-above "$FAIL_ABOVE" || code=$?
+    [ "$code" -eq 0 ] || [ "$code" -eq 4 ] || exit "$code"
+    [ "$code" -eq 4 ] && status=4
+fi
+# Keep the newest KEEP runs; remove only our own dated folders that carry the run marker.
+runs=("$ROOT/$name"-????-??-??)
+for ((i = 0; i + KEEP < ${#runs[@]}; i++)); do
+    if [ -f "${runs[$i]}/.evtol-run" ]; then rm -rf -- "${runs[$i]}"; fi
+done
+exit "$status"

@@ -1,0 +1,170 @@
+//! `report.html`: one self-contained page a person reads the morning after a run: the fleet
+//! table, the failures with their reasons, the charts (inlined as base64 PNG), the provenance
+//! (pipeline, catalog hashes, version, settings), and, once `evtol compare` has run, the
+//! comparison. No script, no network: styles inline, images inline.
+
+use super::manifest::{read_complete, Manifest};
+use base64::Engine as _;
+use polars::prelude::*;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Rows drawn as an HTML table; beyond, the grouped text table.
+pub const HTML_ROWS: usize = 200;
+
+/// The fleet columns shown, in order, with their headings (absent columns are left out).
+const SHOWN: &[(&str, &str)] = &[
+    ("aircraft", "aircraft"),
+    ("case", "case"),
+    ("mission", "mission"),
+    ("landing", "landing"),
+    ("range_km", "range, km"),
+    ("range_with_reserve_km", "range with reserve, km"),
+    ("battery_range_km", "range with the pack, km"),
+    ("total_energy_kwh", "energy, kWh"),
+    ("hover_power_kw", "hover power, kW"),
+    ("cruise_power_kw", "cruise power, kW"),
+    ("cruise_energy_share", "cruise share"),
+    ("oei_ok", "one rotor out ok"),
+    ("status", "status"),
+    ("reason", "reason"),
+];
+
+/// Escapes text for HTML.
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+fn cell(c: &Column, i: usize) -> String {
+    match c.get(i) {
+        Ok(AnyValue::Null) | Err(_) => String::new(),
+        Ok(AnyValue::Float64(v)) => format!("{v:.3}"),
+        Ok(AnyValue::Boolean(b)) => if b { "yes" } else { "no" }.into(),
+        Ok(AnyValue::String(s)) => escape(s),
+        Ok(AnyValue::StringOwned(s)) => escape(s.as_str()),
+        Ok(v) => escape(&v.to_string()),
+    }
+}
+
+/// The page for a finished mission run's folder, with an optional comparison section (text).
+pub fn render(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result<String, String> {
+    let manifests = read_complete(dir)?;
+    let m: &Manifest = &manifests[0];
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>evtol run {run}</title>\n<style>\
+         body{{font-family:sans-serif;margin:2em;color:#222}} table{{border-collapse:collapse;font-size:13px}}\
+         td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}} td.t,th{{text-align:left}}\
+         tr.failed td{{background:#fde0e0}} pre{{background:#f6f6f6;padding:1em;overflow-x:auto}}\
+         img{{max-width:100%;border:1px solid #ddd;margin:0.5em 0}} dt{{font-weight:bold}}</style></head><body>\n\
+         <h1>evtol run <code>{run}</code></h1>\n",
+        run = escape(&m.run)
+    );
+    let cases: usize = manifests.iter().map(|m| m.cases).sum();
+    let failed: usize = manifests.iter().map(|m| m.failed).sum();
+    let _ = writeln!(h, "<p>{cases} cases, {failed} failed, {} fleet rows.</p>", fleet.height());
+    if let Some(c) = comparison {
+        let _ = writeln!(h, "<h2 id=\"comparison\">Compared with the previous run</h2>\n<pre>{}</pre>", escape(c));
+    }
+    // The fleet table.
+    let _ = writeln!(h, "<h2>Fleet</h2>");
+    let status = fleet.column("status").ok().and_then(|c| c.str().ok().cloned());
+    if fleet.height() <= HTML_ROWS {
+        let cols: Vec<(&Column, &str, bool)> = SHOWN
+            .iter()
+            .filter_map(|(n, head)| {
+                fleet.column(n).ok().map(|c| (c, *head, matches!(c.dtype(), DataType::String | DataType::Boolean)))
+            })
+            .collect();
+        let _ = write!(h, "<table id=\"fleet\"><tr>");
+        for (_, head, _) in &cols {
+            let _ = write!(h, "<th>{}</th>", escape(head));
+        }
+        let _ = writeln!(h, "</tr>");
+        for i in 0..fleet.height() {
+            let failed = status.as_ref().and_then(|s| s.get(i)) == Some("failed");
+            let _ = write!(h, "<tr{}>", if failed { " class=\"failed\"" } else { "" });
+            for (c, _, text) in &cols {
+                let _ = write!(h, "<td{}>{}</td>", if *text { " class=\"t\"" } else { "" }, cell(c, i));
+            }
+            let _ = writeln!(h, "</tr>");
+        }
+        let _ = writeln!(h, "</table>");
+    } else {
+        let text = super::table::render(fleet)?;
+        let _ = writeln!(
+            h,
+            "<p>{} rows: grouped by aircraft, mission and landing; every row is in <code>fleet.parquet</code>.</p>\n<pre id=\"fleet\">{}</pre>",
+            fleet.height(),
+            escape(&text)
+        );
+    }
+    // Failures, with their reasons.
+    if let (Some(st), Ok(reason), Ok(a), Ok(c)) =
+        (&status, fleet.column("reason"), fleet.column("aircraft"), fleet.column("case"))
+    {
+        let rows: Vec<usize> = (0..fleet.height()).filter(|&i| st.get(i) == Some("failed")).collect();
+        if !rows.is_empty() {
+            let _ = writeln!(h, "<h2>Failures ({})</h2>\n<ul>", rows.len());
+            for &i in rows.iter().take(100) {
+                let _ = writeln!(h, "<li><code>{}</code> {}: {}</li>", cell(a, i), cell(c, i), cell(reason, i));
+            }
+            let _ = writeln!(h, "</ul>");
+        }
+    }
+    // The charts, inline.
+    let mut pngs: Vec<std::path::PathBuf> = std::fs::read_dir(dir.join("plots"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "png"))
+        .collect();
+    pngs.sort();
+    if !pngs.is_empty() {
+        let _ = writeln!(h, "<h2>Charts</h2>");
+        for p in pngs {
+            let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            let name = p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+            let data = base64::engine::general_purpose::STANDARD.encode(bytes);
+            let _ = writeln!(
+                h,
+                "<figure><img alt=\"{0}\" src=\"data:image/png;base64,{data}\"><figcaption>{0}</figcaption></figure>",
+                escape(&name)
+            );
+        }
+    }
+    // Provenance.
+    let _ = writeln!(h, "<h2>Provenance</h2>\n<dl>");
+    for (k, v) in [
+        ("evtol", m.version.as_str()),
+        ("study", m.study.as_str()),
+        ("pipeline", m.pipeline.as_str()),
+        ("pipeline sha256", m.pipeline_sha256.as_str()),
+        ("settings", m.settings.as_str()),
+    ] {
+        let _ = writeln!(h, "<dt>{}</dt><dd><code>{}</code></dd>", escape(k), escape(v));
+    }
+    let _ = writeln!(h, "<dt>aircraft files (sha256)</dt><dd><ul>");
+    for pair in m.catalog_sha256.split(',').filter(|p| !p.is_empty()) {
+        let _ = writeln!(h, "<li><code>{}</code></li>", escape(pair));
+    }
+    let _ = writeln!(h, "</ul></dd>\n<dt>shards</dt><dd>{}</dd>\n</dl>\n</body></html>", manifests.len());
+    Ok(h)
+}
+
+/// Writes `dir/report.html` atomically.
+pub fn write(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result<(), String> {
+    let page = render(dir, fleet, comparison)?;
+    let path = dir.join("report.html");
+    super::columns::write_atomically(&path, |f| std::io::Write::write_all(f, page.as_bytes()))
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The fleet table of a finished folder.
+pub fn read_fleet(dir: &Path) -> Result<DataFrame, String> {
+    let path = dir.join("fleet.parquet");
+    let file = std::fs::File::open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    ParquetReader::new(file).finish().map_err(|e| format!("{}: {e}", path.display()))
+}
