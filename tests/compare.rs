@@ -108,5 +108,17 @@ fn one_catalog_edit_shows_as_that_aircraft_changed_and_alerts_over_the_threshold
     let (code, out, _) =
         evtol(&["compare", base.to_str().unwrap(), other.to_str().unwrap(), "--allow-settings-change"]);
     assert_eq!(code, 0, "{out}");
+    // An aircraft gone from the run is a regression whatever the threshold.
+    let f = dir.join("fewer.toml");
+    std::fs::write(&f, std::fs::read_to_string(&p).unwrap().replace(", \"generic-tilt\"", "")).unwrap();
+    let fewer = dir.join("fewer");
+    assert_eq!(evtol(&["run", f.to_str().unwrap(), "--out", fewer.to_str().unwrap(), "--quiet"]).0, 0);
+    let (code, out, _) = evtol(&["compare", new.to_str().unwrap(), fewer.to_str().unwrap()]);
+    assert_eq!(code, 4, "{out}");
+    assert!(
+        out.contains("0 new, 2 missing, 2 regressed")
+            && out.contains("input: aircraft generic-tilt: no longer in the run"),
+        "{out}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -14,6 +14,7 @@ set -euo pipefail
 EVTOL="${EVTOL:-evtol}"
 : "${PIPELINE:?set PIPELINE, e.g. pipelines/fleet.toml}" "${ROOT:?set ROOT, the folder of dated runs}"
 KEEP="${KEEP:-14}"
+case "$KEEP" in '' | *[!0-9]* | 0) echo "nightly: KEEP must be a whole number of runs, at least 1 (got '$KEEP')" >&2; exit 1 ;; esac
 FAIL_ABOVE="${FAIL_ABOVE:-0.01}"
 DATE="${NIGHTLY_DATE:-$(date -u +%F)}"
 name="$(basename "$PIPELINE" .toml)"
@@ -27,7 +28,7 @@ shopt -s nullglob
 # The newest earlier run that finished (its report exists: it was swapped into place whole).
 previous=""
 for d in "$ROOT/$name"-????-??-??; do
-    [ -f "$d/report.html" ] && previous="$d"
+    if [[ "$d" < "$out" ]] && [ -f "$d/report.html" ]; then previous="$d"; fi
 done
 status=0
 "$EVTOL" run "$PIPELINE" --out "$out" --quiet || status=$?
@@ -41,6 +42,6 @@ fi
 # Keep the newest KEEP runs; remove only our own dated folders that carry the run marker.
 runs=("$ROOT/$name"-????-??-??)
 for ((i = 0; i + KEEP < ${#runs[@]}; i++)); do
-    if [ -f "${runs[$i]}/.evtol-run" ]; then rm -rf -- "${runs[$i]}"; fi
+    if [ "${runs[$i]}" != "$out" ] && [ -f "${runs[$i]}/.evtol-run" ]; then rm -rf -- "${runs[$i]}"; fi
 done
 exit "$status"

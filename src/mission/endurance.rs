@@ -40,7 +40,8 @@ pub struct Endurance {
 
 /// The speed of least rotor power in steady wing-borne flight at `altitude`, no slower than
 /// `STALL_MARGIN` x the stall speed: a 2 m/s scan over [0.3, 1.5] x `v_cruise`, the stall speed
-/// by bisection to 1 mm/s below the first speed that trims, then golden-section search to 1 mm/s
+/// by bisection to 1 mm/s below the first speed that trims (down to 1 m/s if the scan's lowest
+/// trims), then golden-section search to 1 mm/s
 /// between the least allowed point's neighbours. None if no allowed speed trims.
 pub fn best_endurance_speed(
     aircraft: &Aircraft,
@@ -54,19 +55,23 @@ pub fn best_endurance_speed(
     let n = ((hi - lo) / 2.0).ceil() as usize;
     let speeds: Vec<f64> = (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect();
     let first = speeds.iter().position(|&v| trims(v).is_some())?;
-    let stall_speed = if first == 0 {
-        lo
-    } else {
-        let (mut a, mut b) = (speeds[first - 1], speeds[first]);
-        while b - a > 1e-3 {
-            let m = 0.5 * (a + b);
-            if trims(m).is_some() {
-                b = m;
-            } else {
-                a = m;
+    // Below the scan too if its lowest speed trims (down to 1 m/s, then that is the bound).
+    let below =
+        if first == 0 { (trims(1.0).is_none()).then_some((1.0, lo)) } else { Some((speeds[first - 1], speeds[first])) };
+    let stall_speed = match below {
+        None => 1.0,
+        Some((a, b)) => {
+            let (mut a, mut b) = (a, b);
+            while b - a > 1e-3 {
+                let m = 0.5 * (a + b);
+                if trims(m).is_some() {
+                    b = m;
+                } else {
+                    a = m;
+                }
             }
+            b
         }
-        b
     };
     let floor = STALL_MARGIN * stall_speed;
     let mut grid: Vec<(f64, f64)> = std::iter::once(floor)

@@ -267,7 +267,11 @@ pub fn fly(
             }
             next = 0.0;
         }
-        x = next;
+        // A cruise beyond 1e7 s (116 days) is no mission: the search stops there.
+        x = next.min(1e7);
+        if x == 1e7 && lo.as_ref().is_some_and(|l| l.0 == 1e7) {
+            break;
+        }
     }
     // Should the search stop short, bisection on the margin finishes it.
     let mut lo = match lo {

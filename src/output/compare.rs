@@ -75,9 +75,13 @@ impl Delta {
         })
     }
 
-    /// ok or warning before, failed now.
+    /// A regression whatever the numbers: ok or warning before and failed now, a row that
+    /// flew before and is gone, or a one-rotor-out verdict that went from yes to no.
     pub fn regression(&self) -> bool {
-        self.base_status.as_deref().is_some_and(|s| s != "failed") && self.new_status.as_deref() == Some("failed")
+        let flew = self.base_status.as_deref().is_some_and(|s| s != "failed");
+        let failed_now = self.new_status.as_deref() == Some("failed");
+        let lost_oei = self.column.as_deref() == Some("oei_ok") && self.base == Some(1.0) && self.new == Some(0.0);
+        (flew && (failed_now || self.change == Change::Missing)) || lost_oei
     }
 }
 
@@ -153,6 +157,9 @@ pub fn read_fleet(dir: &Path) -> Result<Fleet, String> {
         }
         if let Ok(f) = c.f64() {
             numbers.push((name, f.iter().map(|v| v.unwrap_or(f64::NAN)).collect()));
+        } else if let Ok(b) = c.bool() {
+            // Verdicts (oei_ok) compared as 1 and 0.
+            numbers.push((name, b.iter().map(|v| v.map_or(f64::NAN, |x| if x { 1.0 } else { 0.0 })).collect()));
         }
     }
     let mut fleet = Fleet::new();
@@ -251,7 +258,7 @@ pub fn run(
     }
     let _ = writeln!(
         s,
-        "rows: {} changed, {} new, {} missing, {} regressed (ok -> failed)",
+        "rows: {} changed, {} new, {} missing, {} regressed (ok -> failed or gone, oei_ok lost)",
         count(Change::Changed),
         count(Change::New),
         count(Change::Missing),

@@ -168,7 +168,7 @@ pub struct OptimalSpec {
     /// 5.2 m/s; a faster sink near the ground at low speed is what the vortex-ring band punishes,
     /// and passengers feel it in their ears.
     pub max_vertical_speed_mps: f64,
-    /// Cost evaluations allowed per segment's search.
+    /// Cost evaluations allowed per transition's search (checked between iterations).
     pub max_evaluations: u64,
 }
 

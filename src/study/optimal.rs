@@ -154,7 +154,8 @@ pub fn fly_candidate(
 
 /// Nelder-Mead from `x0` with initial steps `steps`, restarted from its best point with the
 /// steps halved while that still improves it (a simplex collapses along a constraint's wall;
-/// a fresh one does not), within about `max_evaluations` costs: (best point, its cost,
+/// a fresh one does not), within `max_evaluations` costs (checked between iterations: one may
+/// pass it by its n + 1): (best point, its cost,
 /// evaluations used).
 pub fn minimize(
     cost: impl Fn(&[f64]) -> f64 + Sync,
@@ -191,8 +192,14 @@ pub fn minimize(
             simplex.push(v);
         }
         let Ok(solver) = NelderMead::new(simplex).with_sd_tolerance(1e-12) else { break };
-        // An iteration costs one to n + 1 evaluations.
-        let iters = ((max_evaluations - used) / 2).max(1);
+        // The simplex costs n + 1 evaluations and an iteration at most n + 1 more (a shrink): the
+        // budget is a cap, not a target.
+        let per = steps.len() as u64 + 1;
+        let left = (max_evaluations - used).saturating_sub(per);
+        if left < per {
+            break;
+        }
+        let iters = left / per;
         let problem = Problem { f: &cost, count: &count };
         let Ok(res) = Executor::new(problem, solver).configure(|s| s.max_iters(iters)).run() else { break };
         let state = res.state();
