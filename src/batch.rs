@@ -24,6 +24,8 @@ pub struct Options {
     pub verbose: bool,
     /// Record the traces for the rerun viewer into this file.
     pub rerun: Option<PathBuf>,
+    /// Which cases the recording holds (all, up to `select::RECORD_ALL_MAX`, without one).
+    pub rerun_select: Option<crate::output::select::Selection>,
     /// Replace `out` even when it is not an evtol output folder.
     pub force: bool,
 }
@@ -150,6 +152,24 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
     let out = place::resolve_out(&opts.out, opts.force)?;
     let cases = plan.shard(k, n);
     study.check(plan, cases.len())?;
+    if opts.rerun.is_some() {
+        match &opts.rerun_select {
+            None if cases.len() > crate::output::select::RECORD_ALL_MAX => {
+                return Err(format!(
+                    "--rerun records every case only up to {}; this run has {}: choose with --rerun-select \
+                     (ids or globs, failed, best:N:COLUMN, worst:N:COLUMN)",
+                    crate::output::select::RECORD_ALL_MAX,
+                    cases.len()
+                ))
+            }
+            Some(s) if s.ranks() && opts.shard.is_some() => {
+                return Err("--rerun-select best:/worst: ranks the whole fleet: not with --shard".into())
+            }
+            _ => {}
+        }
+    }
+    #[cfg(feature = "rerun")]
+    let mut recorded: std::collections::BTreeSet<String> = Default::default();
     #[cfg(feature = "rerun")]
     let mut recorder = match &opts.rerun {
         Some(_) if study.recordable(&[]).is_none() => {
@@ -259,7 +279,16 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
                 }
                 #[cfg(feature = "rerun")]
                 if let (Some(r), Some(missions)) = (recorder.as_mut(), study.recordable(&chunk)) {
-                    if let Err(e) = r.add(missions) {
+                    let picked: Vec<&crate::pipeline::CaseResult> = missions
+                        .iter()
+                        .filter(|m| {
+                            opts.rerun_select.as_ref().is_none_or(|s| {
+                                s.streams(&m.aircraft_id, &m.case.id, crate::study::mission::failure(m).is_some())
+                            })
+                        })
+                        .collect();
+                    recorded.extend(picked.iter().map(|m| m.case.id.clone()));
+                    if let Err(e) = r.add(picked) {
                         side_error.get_or_insert(e);
                         return Err(());
                     }
@@ -288,6 +317,20 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
     let table = if opts.shard.is_none() {
         let consolidated = crate::study::consolidate(&dir, study.kind())?;
         let table = study.finish(plan, &dir, &kept)?.unwrap_or(consolidated);
+        // Cases the selection ranks from the whole fleet: flown again and recorded.
+        #[cfg(feature = "rerun")]
+        if let (Some(r), Some(sel)) = (recorder.as_mut(), opts.rerun_select.as_ref().filter(|s| s.ranks())) {
+            let ids = ranked_cases(&dir, sel)?;
+            let again: Vec<&crate::pipeline::Case> =
+                plan.cases.iter().filter(|c| ids.contains(&c.id) && !recorded.contains(&c.id)).collect();
+            let flown: Vec<S::Outcome> = {
+                use rayon::prelude::*;
+                again.par_iter().map(|c| study.evaluate(plan, c)).collect()
+            };
+            if let Some(missions) = study.recordable(&flown) {
+                r.add(missions)?;
+            }
+        }
         if let Some(s) = &staging {
             s.swap_into_place(&out)?;
         }
@@ -313,6 +356,33 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
         plots,
         recording,
     })
+}
+
+/// The case ids a selection's ranks pick from a finished run's fleet table (main missions that
+/// did not fail).
+#[cfg(feature = "rerun")]
+fn ranked_cases(dir: &Path, sel: &crate::output::select::Selection) -> Result<Vec<String>, String> {
+    let fleet = crate::output::report::read_fleet(dir)?;
+    let text = |n: &str| -> Result<Vec<Option<String>>, String> {
+        let c = fleet.column(n).map_err(|e| format!("fleet.parquet: {e}"))?;
+        let c = c.str().map_err(|e| format!("fleet.parquet: {n}: {e}"))?;
+        Ok(c.iter().map(|v| v.map(str::to_string)).collect())
+    };
+    let (case, mission, status) = (text("case")?, text("mission")?, text("status")?);
+    let mut ids = Vec::new();
+    for column in sel.columns() {
+        let c = fleet
+            .column(&column)
+            .and_then(|c| c.cast(&polars::prelude::DataType::Float64))
+            .map_err(|_| format!("--rerun-select: fleet.parquet has no numeric column {column:?}"))?;
+        let values = c.f64().map_err(|e| format!("{column}: {e}"))?;
+        let rows: Vec<(String, f64)> = (0..fleet.height())
+            .filter(|&i| mission[i].as_deref() == Some("main") && status[i].as_deref() != Some("failed"))
+            .filter_map(|i| Some((case[i].clone()?, values.get(i)?)))
+            .collect();
+        ids.extend(sel.ranked(&rows, &column));
+    }
+    Ok(ids)
 }
 
 /// PNG files in a folder, relative to its parent, sorted.

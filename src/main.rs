@@ -35,6 +35,10 @@ enum Command {
         /// Record the traces for the rerun viewer (open with `rerun FILE.rrd`).
         #[arg(long, value_name = "FILE.rrd")]
         rerun: Option<PathBuf>,
+        /// Which cases to record: ids or globs, `failed`, `best:N:COLUMN`, `worst:N:COLUMN`,
+        /// comma-separated (needed past 32 cases).
+        #[arg(long, value_name = "PICKS", requires = "rerun", value_parser = parse_selection)]
+        rerun_select: Option<evtol_mission::output::select::Selection>,
         /// Print nothing but errors.
         #[arg(long, short, conflicts_with = "verbose")]
         quiet: bool,
@@ -90,6 +94,10 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((k, n))
 }
 
+fn parse_selection(s: &str) -> Result<evtol_mission::output::select::Selection, String> {
+    evtol_mission::output::select::Selection::parse(s)
+}
+
 fn parse_threads(s: &str) -> Result<usize, String> {
     match s.trim().parse::<usize>() {
         Ok(0) => Err("0 threads cannot run anything: give at least 1".into()),
@@ -104,8 +112,21 @@ fn main() -> ExitCode {
         return ExitCode::from(1);
     }
     match Cli::parse().command {
-        Command::Run { pipeline, out, threads, shard, no_traces, rerun, quiet, verbose, force, max_memory_gb } => {
-            let args = RunArgs { out, threads, shard, no_traces, rerun, quiet, verbose, force, max_memory_gb };
+        Command::Run {
+            pipeline,
+            out,
+            threads,
+            shard,
+            no_traces,
+            rerun,
+            rerun_select,
+            quiet,
+            verbose,
+            force,
+            max_memory_gb,
+        } => {
+            let args =
+                RunArgs { out, threads, shard, no_traces, rerun, rerun_select, quiet, verbose, force, max_memory_gb };
             run(&pipeline, args)
         }
         Command::Aggregate { dir, quiet } => match batch::aggregate_dir(&dir) {
@@ -150,6 +171,7 @@ struct RunArgs {
     shard: Option<(usize, usize)>,
     no_traces: bool,
     rerun: Option<PathBuf>,
+    rerun_select: Option<evtol_mission::output::select::Selection>,
     quiet: bool,
     verbose: bool,
     force: bool,
@@ -157,7 +179,7 @@ struct RunArgs {
 }
 
 fn run(path: &Path, args: RunArgs) -> ExitCode {
-    let RunArgs { out, threads, shard, no_traces, rerun, quiet, verbose, force, max_memory_gb } = args;
+    let RunArgs { out, threads, shard, no_traces, rerun, rerun_select, quiet, verbose, force, max_memory_gb } = args;
     if let Some(n) = threads {
         if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
             eprintln!("evtol: cannot set {n} threads: {e}");
@@ -217,7 +239,7 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
             pipeline::budget::gb(limit)
         );
     }
-    let opts = batch::Options { out: out.clone(), shard, quiet, verbose, rerun, force };
+    let opts = batch::Options { out: out.clone(), shard, quiet, verbose, rerun, rerun_select, force };
     match batch::run(&plan, &opts) {
         Ok(report) => {
             if !quiet {

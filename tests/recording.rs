@@ -59,3 +59,40 @@ fn a_fleet_recording_reads_back_entity_by_entity() {
     assert_eq!(*cruise.1, 2);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_selected_recording_holds_only_the_selected_cases() {
+    let dir = std::env::temp_dir().join(format!("evtol-rrd-select-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |select: &str, name: &str| {
+        let rrd = dir.join(format!("{name}.rrd"));
+        let out = Command::new(env!("CARGO_BIN_EXE_evtol"))
+            .args(["run", "pipelines/fleet.toml", "--quiet", "--out"])
+            .arg(dir.join(name))
+            .arg("--rerun")
+            .arg(&rrd)
+            .args(["--rerun-select", select])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        decode(&rrd)
+    };
+    // By glob: the S4-like alone (2 groups, main and reserve: 2 x (1 + 5 x (4 + 3 x 2)) entities).
+    let s4 = run("s4-*", "glob");
+    assert!(s4.keys().all(|k| k.starts_with("s4-like/")) && s4.len() == 2 * (1 + 5 * 10), "{}", s4.len());
+    // By rank: the longest main range is the Alia-like's (185 km), flown again after the run.
+    let best = run("best:1:range_km", "best");
+    assert!(best.keys().all(|k| k.starts_with("alia-250-like/")) && best.len() == 2 * (1 + 5 * 13), "{}", best.len());
+    // A sweep past 32 cases is refused without a selection, naming the option, before it runs.
+    let out = Command::new(env!("CARGO_BIN_EXE_evtol"))
+        .args(["run", "pipelines/fleet-sweep.toml", "--out"])
+        .arg(dir.join("sweep"))
+        .arg("--rerun")
+        .arg(dir.join("sweep.rrd"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("choose with --rerun-select"));
+    assert!(!dir.join("sweep").exists() && !dir.join("sweep.rrd").exists(), "nothing written");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -12,4 +12,5 @@ pub mod plots;
 #[cfg(feature = "rerun")]
 pub mod record;
 pub mod report;
+pub mod select;
 pub mod table;

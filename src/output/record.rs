@@ -58,7 +58,7 @@ impl Recorder {
     }
 
     /// Records the traces of a chunk of cases.
-    pub fn add(&mut self, results: &[CaseResult]) -> Result<(), String> {
+    pub fn add<'a>(&mut self, results: impl IntoIterator<Item = &'a CaseResult>) -> Result<(), String> {
         for r in results {
             let Outcome::Flown { aircraft, results: missions } = &r.outcome else { continue };
             let weight = aircraft.mass * G;
