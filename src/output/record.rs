@@ -38,8 +38,13 @@ impl Recorder {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         }
-        let stream =
-            RecordingStreamBuilder::new("evtol-mission").save(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+        // No RRD footer: to write one the encoder keeps every chunk's metadata for the life of the
+        // sink, which is what made memory grow with the cases recorded. The file is still valid
+        // RRD; `rerun rrd optimize` adds the footer (its manifest speeds random access).
+        let stream = RecordingStreamBuilder::new("evtol-mission").buffered().map_err(err)?;
+        let sink = rerun::sink::FileSink::with_options(&tmp, rerun::sink::FileSinkOptions { write_footer: false })
+            .map_err(|e| format!("{}: {e}", tmp.display()))?;
+        stream.set_sink(Box::new(sink));
         crate::output::place::register(&tmp);
         Ok(Recorder { stream: Some(stream), tmp, path: path.to_path_buf(), rows: Default::default() })
     }
@@ -102,6 +107,8 @@ impl Recorder {
                 *self.rows.entry(entity).or_default() += 1;
             }
         }
+        // What this chunk logged leaves the process before the next chunk is recorded.
+        self.stream().flush_blocking().map_err(err)?;
         Ok(())
     }
 
