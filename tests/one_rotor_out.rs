@@ -117,3 +117,33 @@ fn a_mission_run_with_outputs_oei_says_oei_ok_per_main_mission() {
     let generic = verdict("generic-tilt");
     assert!(generic.iter().all(|(m, ok)| *ok == if *m == Mission::Main { Some(true) } else { None }), "{generic:?}");
 }
+
+#[test]
+fn with_a_pack_the_failure_must_also_be_powered_at_the_charge_the_flight_has_there() {
+    // The S4-like on its shipped P42A pack, electrical limits only, under an energy reserve (20 %
+    // left at the main landing: no reserve mission draws on the pack). Its continuous C-rate is
+    // set 9 % above the highest the intact flight draws, so the intact mission keeps it. With a wing
+    // pair out the remaining rotors carry the same thrust on less disk area: about 18 % more
+    // power in hover and the transitions, so more than 9 % more current at the same charge, and
+    // the limit is passed. The ideal store sees no such limit.
+    let mut a = catalog::load(Path::new("catalog/s4-like-p42a.toml")).unwrap();
+    let settings = Settings { basis: evtol_mission::mission::evaluate::PowerBasis::Propulsive, ..Settings::default() };
+    let mut params = MissionParams::default();
+    params.reserve_rule.rule = evtol_mission::mission::plan::ReserveKind::Energy;
+    evtol_mission::mission::evaluate::design_incidence(&mut a, &params, settings.atmosphere);
+    let pack = a.pack.as_mut().unwrap();
+    pack.thermal = None;
+    pack.cell.peak = None;
+    let (main, _) = evtol_mission::mission::evaluate::evaluate(&a, &params, Landing::Vertical, settings);
+    let peak = main.pack.unwrap().peak_c_rate;
+    a.pack.as_mut().unwrap().cell.max_c = 1.09 * peak;
+    let (main, _) = evtol_mission::mission::evaluate::evaluate(&a, &params, Landing::Vertical, settings);
+    assert_eq!(main.status, evtol_mission::mission::evaluate::Status::Ok, "the intact flight keeps the rating");
+    let rows = assess(&a, &params, Landing::Vertical, settings);
+    let wing: Vec<_> = rows.iter().filter(|r| r.failed_group == "wing_tilt").collect();
+    assert!(wing.iter().any(|r| r.infeasible_steps > 0 && r.reason.contains("c_rate")), "{wing:?}");
+    let mut ideal = catalog::load(Path::new("catalog/s4-like.toml")).unwrap();
+    evtol_mission::mission::evaluate::design_incidence(&mut ideal, &params, settings.atmosphere);
+    let rows = assess(&ideal, &params, Landing::Vertical, settings);
+    assert!(rows.iter().filter(|r| r.failed_group == "wing_tilt").all(|r| r.infeasible_steps == 0));
+}

@@ -3,12 +3,15 @@
 //! thrust capacity and disk area lost, the rest re-trimmed under the attitude the mission flies
 //! (held pitch in the transitions and hovers, pitch solved in the wing-borne cruise: pitch is not
 //! changed to recover). Quasi-steady: a step is survivable when the degraded aircraft trims there
-//! within its thrust, blade-loading and motor limits; the failure's transient is not modelled.
+//! within its thrust, blade-loading and motor limits, and, with a battery pack, when the pack at
+//! the charge the intact flight has there can deliver the degraded aircraft's power (pack power,
+//! C-rate, cell voltage); the failure's transient is not modelled.
 
-use super::evaluate::Settings;
+use super::evaluate::{evaluate, Settings};
 use super::fly::{flag, fly_segment_keeping, Keep, SegmentResult};
 use super::plan::{Landing, Mission, MissionParams, SegmentKind};
 use crate::catalog::Aircraft;
+use crate::physics::battery::{limit_names, LIMIT_C_RATE, LIMIT_POWER, LIMIT_VOLTAGE};
 use crate::physics::trim::Layout;
 use rayon::prelude::*;
 
@@ -85,23 +88,50 @@ pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, set
         segments.par_iter().map(|s| fly_segment_keeping(a, s, atm, params.dt_s, keep)).collect()
     };
     let intact = fly(aircraft, Keep::Totals);
+    // With a pack: the charge the intact aircraft has at each step (flown on the pack), at which
+    // the degraded aircraft must draw its power. A steady cruise takes its end, the lowest.
+    let charge: Option<Vec<Vec<f64>>> = aircraft.pack.as_ref().map(|_| {
+        let (main, _) = evaluate(aircraft, params, landing, Settings { keep_traces: true, ..settings });
+        main.segments.iter().map(|s| s.pack.iter().map(|p| p.soc).collect()).collect()
+    });
     let mut rows = Vec::new();
     for (g, group) in aircraft.groups.iter().enumerate() {
         let lost = rotors_lost(group.count);
         let degraded = without(aircraft, g, lost);
-        for (flown, whole) in fly(&degraded, Keep::Everything).iter().zip(&intact) {
-            let failing: Vec<&u32> = flown.trace.flags.iter().filter(|f| *f & flag::FAILING != 0).collect();
-            let union = failing.iter().fold(0, |u, f| u | **f);
+        for (k, (flown, whole)) in fly(&degraded, Keep::Everything).iter().zip(&intact).enumerate() {
+            let t = &flown.trace;
+            // The pack's limits at the intact charge (pack power, C-rate, voltage), per step.
+            let pack_bits = |i: usize| -> u32 {
+                let (Some(pack), Some(socs)) = (&aircraft.pack, charge.as_ref().and_then(|c| c.get(k))) else {
+                    return 0;
+                };
+                let soc = if flown.kind == SegmentKind::Cruise { socs.last() } else { socs.get(i).or(socs.last()) };
+                soc.map_or(0, |&soc| {
+                    pack.at(soc, t.power[i] / eta).limits & (LIMIT_POWER | LIMIT_C_RATE | LIMIT_VOLTAGE)
+                })
+            };
+            let (mut count, mut union, mut packs, mut first) = (0, 0, 0, None);
+            for i in 0..t.len() {
+                let (f, b) = (t.flags[i] & flag::FAILING, pack_bits(i));
+                if f != 0 || b != 0 {
+                    count += 1;
+                    first.get_or_insert(t.t[i]);
+                }
+                union |= f;
+                packs |= b;
+            }
+            let mut reason = flag::names(union);
+            reason.extend(limit_names(packs));
             let (margin, peak) = trimmed(&degraded, flown);
             rows.push(Row {
                 landing,
                 segment: flown.kind,
                 failed_group: group.name.clone(),
                 lost,
-                steps: flown.trace.len(),
-                infeasible_steps: failing.len(),
-                first_infeasible_t: flown.first_failure,
-                reason: flag::names(union & flag::FAILING).join("+"),
+                steps: t.len(),
+                infeasible_steps: count,
+                first_infeasible_t: first,
+                reason: reason.join("+"),
                 worst_thrust_margin: margin,
                 peak_power: peak.map(|p| p / eta),
                 intact_peak_power: whole.peak_power / eta,
