@@ -96,6 +96,10 @@ fn one_catalog_edit_shows_as_that_aircraft_changed_and_alerts_over_the_threshold
     assert!(
         page.contains("id=\"comparison\"") && page.contains("id=\"fleet\"") && page.contains("s4-like: file changed")
     );
+    // Rendered again (as `evtol aggregate` does), the page keeps the comparison.
+    assert_eq!(evtol(&["aggregate", new.to_str().unwrap(), "--quiet"]).0, 0);
+    let page = std::fs::read_to_string(new.join("report.html")).unwrap();
+    assert!(page.contains("id=\"comparison\""), "kept after aggregate");
     // Within a 10 % threshold nothing alerts.
     assert_eq!(evtol(&["compare", base.to_str().unwrap(), new.to_str().unwrap(), "--fail-above", "0.1"]).0, 0);
     // Another power basis: refused, then allowed.

@@ -300,7 +300,10 @@ pub fn run(
     if let Some(t) = fail_above {
         let _ = writeln!(s, "{over} values changed by more than {} %", 100.0 * t);
     }
-    // The new run's report gains the comparison.
+    // The new run's report gains the comparison, kept beside it for later renderings.
+    let kept = new_dir.join(super::report::COMPARISON);
+    super::columns::write_atomically(&kept, |f| std::io::Write::write_all(f, s.as_bytes()))
+        .map_err(|e| format!("{}: {e}", kept.display()))?;
     super::report::write(new_dir, &super::report::read_fleet(new_dir)?, Some(&s))?;
     let _ = writeln!(s, "wrote {} and {}", out.display(), new_dir.join("report.html").display());
     Ok(Report { text: s, alert: !regressions.is_empty() || over > 0 })

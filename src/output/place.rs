@@ -42,6 +42,7 @@ pub const OWN_ENTRIES: &[&str] = &[
     "oei_fleet.parquet",
     "optimal.parquet",
     "compare.parquet",
+    "compare.txt",
     "report.html",
 ];
 
@@ -55,6 +56,7 @@ pub const AGGREGATES: &[&str] = &[
     "oei_fleet.parquet",
     "optimal.parquet",
     "compare.parquet",
+    "compare.txt",
     "report.html",
     "plots",
 ];

@@ -9,6 +9,9 @@ use polars::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// The text of the last comparison with this run as NEW (`evtol compare`).
+pub const COMPARISON: &str = "compare.txt";
+
 /// Rows drawn as an HTML table; beyond, the grouped text table.
 pub const HTML_ROWS: usize = 200;
 
@@ -155,8 +158,13 @@ pub fn render(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result
 }
 
 /// Writes `dir/report.html` atomically.
+/// Without a comparison given, the one `evtol compare` left in `compare.txt` is kept.
 pub fn write(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result<(), String> {
-    let page = render(dir, fleet, comparison)?;
+    let kept = match comparison {
+        Some(_) => None,
+        None => std::fs::read_to_string(dir.join(COMPARISON)).ok(),
+    };
+    let page = render(dir, fleet, comparison.or(kept.as_deref()))?;
     let path = dir.join("report.html");
     super::columns::write_atomically(&path, |f| std::io::Write::write_all(f, page.as_bytes()))
         .map_err(|e| format!("{}: {e}", path.display()))
