@@ -22,29 +22,11 @@ use std::time::{Duration, SystemTime};
 /// The file every output folder of evtol holds at its top.
 pub const MARKER: &str = ".evtol-run";
 
-/// What a run may write at the top of its output folder; anything else there is someone else's.
-pub const OWN_ENTRIES: &[&str] = &[
-    MARKER,
-    "_manifest",
-    "summary",
-    "segments",
-    "traces",
-    "rotors",
-    "tilt",
-    "oei",
-    "optimal",
-    "plots",
-    "summary.parquet",
-    "segments.parquet",
-    "fleet.parquet",
-    "tilt.parquet",
-    "oei.parquet",
-    "oei_fleet.parquet",
-    "optimal.parquet",
-    "compare.parquet",
-    "compare.txt",
-    "report.html",
-];
+/// What a run may write at the top of its output folder (the marker, the manifests, each
+/// study's part folders and the consolidated outputs); anything else there is someone else's.
+pub fn own_entry(name: &str) -> bool {
+    name == MARKER || name == super::manifest::DIR || super::parts::KINDS.contains(&name) || AGGREGATES.contains(&name)
+}
 
 /// The consolidated outputs of a whole run (a shard run into the folder makes them stale).
 pub const AGGREGATES: &[&str] = &[
@@ -151,7 +133,7 @@ fn foreign(dir: &Path) -> Result<Option<String>, String> {
         return Ok(None);
     }
     // Temporary files of an interrupted atomic write (`.<name>.tmp-<token>`) are ours too.
-    let ours = |n: &str| OWN_ENTRIES.contains(&n) || (n.starts_with('.') && n.contains(".tmp-"));
+    let ours = |n: &str| own_entry(n) || (n.starts_with('.') && n.contains(".tmp-"));
     if let Some(n) = names.iter().find(|n| !ours(n)) {
         let others = names.iter().filter(|n| !ours(n)).count();
         return Ok(Some(format!("holds {others} entries evtol does not write (first: {n:?})")));
