@@ -363,11 +363,7 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
 #[cfg(feature = "rerun")]
 fn ranked_cases(dir: &Path, sel: &crate::output::select::Selection) -> Result<Vec<String>, String> {
     let fleet = crate::output::report::read_fleet(dir)?;
-    let text = |n: &str| -> Result<Vec<Option<String>>, String> {
-        let c = fleet.column(n).map_err(|e| format!("fleet.parquet: {e}"))?;
-        let c = c.str().map_err(|e| format!("fleet.parquet: {n}: {e}"))?;
-        Ok(c.iter().map(|v| v.map(str::to_string)).collect())
-    };
+    let text = |n: &str| crate::output::aggregate::texts(&fleet, n, "fleet.parquet");
     let (case, mission, status) = (text("case")?, text("mission")?, text("status")?);
     let mut ids = Vec::new();
     for column in sel.columns() {
@@ -377,8 +373,8 @@ fn ranked_cases(dir: &Path, sel: &crate::output::select::Selection) -> Result<Ve
             .map_err(|_| format!("--rerun-select: fleet.parquet has no numeric column {column:?}"))?;
         let values = c.f64().map_err(|e| format!("{column}: {e}"))?;
         let rows: Vec<(String, f64)> = (0..fleet.height())
-            .filter(|&i| mission[i].as_deref() == Some("main") && status[i].as_deref() != Some("failed"))
-            .filter_map(|i| Some((case[i].clone()?, values.get(i)?)))
+            .filter(|&i| mission[i] == "main" && status[i] != "failed")
+            .filter_map(|i| Some((case[i].clone(), values.get(i)?)))
             .collect();
         ids.extend(sel.ranked(&rows, &column));
     }

@@ -76,6 +76,18 @@ fn scan(dir: &Path, manifests: &[Manifest], kind: &str) -> Result<Option<LazyFra
     Ok(Some(concat(frames, UnionArgs::default()).map_err(err)?))
 }
 
+/// A text column of a frame, nulls as "" (an error says `what` and why).
+pub fn texts(df: &DataFrame, name: &str, what: &str) -> Result<Vec<String>, String> {
+    let c = df.column(name).and_then(|c| c.str().cloned()).map_err(|e| format!("{what}: {e}"))?;
+    Ok(c.iter().map(|v| v.unwrap_or("").to_string()).collect())
+}
+
+/// A float column of a frame, nulls as NaN (an error says `what` and why).
+pub fn floats(df: &DataFrame, name: &str, what: &str) -> Result<Vec<f64>, String> {
+    let c = df.column(name).and_then(|c| c.f64().cloned()).map_err(|e| format!("{what}: {e}"))?;
+    Ok(c.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+}
+
 /// Moves `aircraft` to the front.
 fn aircraft_first(df: &DataFrame) -> Result<DataFrame, String> {
     let mut names: Vec<String> = vec!["aircraft".into()];

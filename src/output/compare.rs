@@ -7,7 +7,6 @@
 
 use super::columns::Columns;
 use super::manifest::{read_complete, Manifest};
-use polars::prelude::*;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -138,15 +137,9 @@ pub fn compare(base: &Fleet, new: &Fleet) -> Vec<Delta> {
 
 /// Reads a run's fleet table.
 pub fn read_fleet(dir: &Path) -> Result<Fleet, String> {
-    let path = dir.join("fleet.parquet");
-    let err = |e: PolarsError| format!("{}: {e}", path.display());
-    let file = std::fs::File::open(&path)
-        .map_err(|e| format!("{}: {e} (is this a finished mission run's folder?)", path.display()))?;
-    let df = ParquetReader::new(file).finish().map_err(err)?;
-    let text = |name: &str| -> Result<Vec<String>, String> {
-        let c = df.column(name).map_err(err)?.str().map_err(err)?.clone();
-        Ok(c.iter().map(|v| v.unwrap_or("").to_string()).collect())
-    };
+    let df = super::report::read_fleet(dir)?;
+    let shown = dir.join("fleet.parquet").display().to_string();
+    let text = |name: &str| super::aggregate::texts(&df, name, &shown);
     let (aircraft, case, mission, landing, status) =
         (text("aircraft")?, text("case")?, text("mission")?, text("landing")?, text("status")?);
     let mut numbers: Vec<(String, Vec<f64>)> = Vec::new();

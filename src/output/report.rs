@@ -173,6 +173,7 @@ pub fn write(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result<
 /// The fleet table of a finished folder.
 pub fn read_fleet(dir: &Path) -> Result<DataFrame, String> {
     let path = dir.join("fleet.parquet");
-    let file = std::fs::File::open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let file = std::fs::File::open(&path)
+        .map_err(|e| format!("{}: {e} (is this a finished mission run's folder?)", path.display()))?;
     ParquetReader::new(file).finish().map_err(|e| format!("{}: {e}", path.display()))
 }

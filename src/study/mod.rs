@@ -56,6 +56,32 @@ pub trait Study: Sync {
     }
 }
 
+/// One case's outcome in a study that builds its case itself: the case's keys, and its result
+/// or why the case could not be built.
+#[derive(Debug, Clone)]
+pub struct CaseOutcome<T> {
+    pub aircraft_id: String,
+    pub case_id: String,
+    pub case_index: usize,
+    pub result: Result<T, String>,
+}
+
+impl<T> CaseOutcome<T> {
+    pub fn of(plan: &Plan, case: &Case, result: Result<T, String>) -> Self {
+        CaseOutcome {
+            aircraft_id: plan.aircraft[case.aircraft].id.clone(),
+            case_id: case.id.clone(),
+            case_index: case.index,
+            result,
+        }
+    }
+
+    /// (aircraft id, case id), as `Study::ids` gives them.
+    pub fn ids(&self) -> (&str, &str) {
+        (&self.aircraft_id, &self.case_id)
+    }
+}
+
 /// Consolidates a finished run's folder (every shard's parts) into the tables of the study that
 /// wrote it, and returns a table for the terminal.
 pub fn consolidate(dir: &Path, kind: Kind) -> Result<String, String> {

@@ -12,7 +12,7 @@
 //! unloaded to hold roll, and the model has no roll axis to share that with the rest. A group of
 //! one is on the centre line and loses only itself.
 
-use super::Study;
+use super::{CaseOutcome, Study};
 use crate::mission::evaluate::design_incidence;
 pub use crate::mission::oei::{assess, rotors_lost, survivable, without, Row};
 use crate::mission::plan::SegmentKind;
@@ -22,14 +22,8 @@ use crate::pipeline::{Case, Plan};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// One case's assessment.
-#[derive(Debug, Clone)]
-pub struct Assessment {
-    pub aircraft_id: String,
-    pub case_id: String,
-    pub case_index: usize,
-    pub rows: Result<Vec<Row>, String>,
-}
+/// One case's assessment: a row per landing, segment and failed group.
+pub type Assessment = CaseOutcome<Vec<Row>>;
 
 pub struct Oei;
 
@@ -45,26 +39,21 @@ impl Study for Oei {
             design_incidence(&mut aircraft, &params, plan.settings.atmosphere);
             plan.landings_for(&aircraft).iter().flat_map(|&l| assess(&aircraft, &params, l, plan.settings)).collect()
         });
-        Assessment {
-            aircraft_id: plan.aircraft[case.aircraft].id.clone(),
-            case_id: case.id.clone(),
-            case_index: case.index,
-            rows,
-        }
+        Assessment::of(plan, case, rows)
     }
 
     fn ids<'a>(&self, a: &'a Assessment) -> (&'a str, &'a str) {
-        (&a.aircraft_id, &a.case_id)
+        a.ids()
     }
 
     /// A case fails when it cannot be built; a failure it cannot survive is a finding, not an error.
     fn failure(&self, a: &Assessment) -> Option<String> {
-        a.rows.as_ref().err().cloned()
+        a.result.as_ref().err().cloned()
     }
 
     fn tables(&self, _plan: &Plan, outcomes: &[&Assessment]) -> Vec<(&'static str, Columns)> {
         let rows: Vec<(&Assessment, &Row)> =
-            outcomes.iter().flat_map(|a| a.rows.iter().flatten().map(move |r| (*a, r))).collect();
+            outcomes.iter().flat_map(|a| a.result.iter().flatten().map(move |r| (*a, r))).collect();
         let mut c = Columns::new();
         c.text("case", rows.iter().map(|r| Some(r.0.case_id.as_str())))
             .uint("case_index", rows.iter().map(|r| Some(r.0.case_index as u32)))
@@ -97,30 +86,24 @@ impl Study for Oei {
 /// `oei.parquet` and `oei_fleet.parquet` (a row per aircraft x case x landing: `oei_ok` when
 /// every failure in every phase can be survived, and the phases that cannot), and that table.
 pub fn consolidate(dir: &Path) -> Result<String, String> {
-    use polars::prelude::*;
     let manifests = crate::output::aggregate::verified(dir)?;
     let by = ["case_index", "landing", "segment_index"];
     let Some(df) = crate::output::aggregate::consolidate_kind(dir, &manifests, "oei", &by)? else {
         return Ok("one rotor out: no case could be built\n".into());
     };
-    let err = |e: PolarsError| format!("oei: {e}");
+    use crate::output::aggregate::{floats, texts};
     // The terminal table: per aircraft, case and landing, each phase's verdict.
-    let text = |name: &str| -> Result<Vec<String>, String> {
-        let c = df.column(name).map_err(err)?.str().map_err(err)?.clone();
-        Ok(c.iter().map(|v| v.unwrap_or("").to_string()).collect())
-    };
+    let text = |name: &str| texts(&df, name, "oei");
     let (aircraft, case, landing, segment, group) =
         (text("aircraft")?, text("case")?, text("landing")?, text("segment")?, text("failed_group")?);
-    let ok: Vec<bool> =
-        df.column("survivable").map_err(err)?.bool().map_err(err)?.iter().map(|v| v.unwrap_or(false)).collect();
-    let increase: Vec<f64> = df
-        .column("peak_power_increase_kw")
-        .map_err(err)?
-        .f64()
-        .map_err(err)?
+    let ok: Vec<bool> = df
+        .column("survivable")
+        .and_then(|c| c.bool().cloned())
+        .map_err(|e| format!("oei: {e}"))?
         .iter()
-        .map(|v| v.unwrap_or(f64::NAN))
+        .map(|v| v.unwrap_or(false))
         .collect();
+    let increase = floats(&df, "peak_power_increase_kw", "oei")?;
     let mut s = String::new();
     let _ = writeln!(
         s,

@@ -13,7 +13,7 @@
 //! flown again and checked; a search that finds nothing feasible keeps Table 5's trajectory and
 //! says so.
 
-use super::Study;
+use super::{CaseOutcome, Study};
 use crate::catalog::Aircraft;
 use crate::mission::evaluate::{design_incidence, evaluate, Settings};
 use crate::mission::fly::{flag, fly_segment, SegmentResult};
@@ -276,16 +276,10 @@ pub fn search(
     Found { which, paper, paper_energy, paper_feasible, best, energy, feasible, evaluations }
 }
 
-/// One case's optimum, and the missions flown with it and with Table 5's trajectories.
-#[derive(Debug, Clone)]
-pub struct Optimum {
-    pub aircraft_id: String,
-    pub case_id: String,
-    pub case_index: usize,
-    pub objective: Objective,
-    pub result: Result<OptimumFlown, String>,
-}
+/// One case's optimum (the objective is the plan's `[optimal]`).
+pub type Optimum = CaseOutcome<OptimumFlown>;
 
+/// The optimum found, and the missions flown with it and with Table 5's trajectories.
 #[derive(Debug, Clone)]
 pub struct OptimumFlown {
     pub climb: Found,
@@ -346,17 +340,11 @@ impl Study for Optimal {
                 traces,
             }
         });
-        Optimum {
-            aircraft_id: plan.aircraft[case.aircraft].id.clone(),
-            case_id: case.id.clone(),
-            case_index: case.index,
-            objective: spec.objective,
-            result,
-        }
+        Optimum::of(plan, case, result)
     }
 
     fn ids<'a>(&self, o: &'a Optimum) -> (&'a str, &'a str) {
-        (&o.aircraft_id, &o.case_id)
+        o.ids()
     }
 
     fn failure(&self, o: &Optimum) -> Option<String> {
@@ -369,13 +357,13 @@ impl Study for Optimal {
         }
     }
 
-    fn tables(&self, _plan: &Plan, outcomes: &[&Optimum]) -> Vec<(&'static str, Columns)> {
+    fn tables(&self, plan: &Plan, outcomes: &[&Optimum]) -> Vec<(&'static str, Columns)> {
         let rows: Vec<(&Optimum, &OptimumFlown)> =
             outcomes.iter().filter_map(|o| o.result.as_ref().ok().map(|f| (*o, f))).collect();
         let mut c = Columns::new();
         c.text("case", rows.iter().map(|r| Some(r.0.case_id.as_str())))
             .uint("case_index", rows.iter().map(|r| Some(r.0.case_index as u32)))
-            .text("objective", rows.iter().map(|r| Some(objective_name(r.0.objective))));
+            .text("objective", rows.iter().map(|_| Some(objective_name(plan.optimal.objective))));
         for (name, get) in [
             ("climb", (|f: &OptimumFlown| &f.climb) as fn(&OptimumFlown) -> &Found),
             ("descent", |f: &OptimumFlown| &f.descent),
@@ -453,15 +441,8 @@ pub fn consolidate(dir: &Path) -> Result<String, String> {
     let Some(df) = crate::output::aggregate::consolidate_kind(dir, &manifests, "optimal", &["case_index"])? else {
         return Ok("optimal transition: no case could be built\n".into());
     };
-    let err = |e: polars::prelude::PolarsError| format!("optimal: {e}");
-    let num = |name: &str| -> Result<Vec<f64>, String> {
-        let c = df.column(name).map_err(err)?.f64().map_err(err)?.clone();
-        Ok(c.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
-    };
-    let text = |name: &str| -> Result<Vec<String>, String> {
-        let c = df.column(name).map_err(err)?.str().map_err(err)?.clone();
-        Ok(c.iter().map(|v| v.unwrap_or("").to_string()).collect())
-    };
+    let num = |name: &str| crate::output::aggregate::floats(&df, name, "optimal");
+    let text = |name: &str| crate::output::aggregate::texts(&df, name, "optimal");
     let (aircraft, case, objective) = (text("aircraft")?, text("case")?, text("objective")?);
     let (paper, best, saving) = (num("paper_noncruise_energy_kwh")?, num("noncruise_energy_kwh")?, num("saving_kwh")?);
     let (r0, r1) = (num("paper_range_with_reserve_km")?, num("range_with_reserve_km")?);

@@ -3,7 +3,7 @@
 //! (`mission::tilt`). A row per aircraft x case x shaft angle x speed in `tilt.parquet`, the
 //! figures of the first case, and a table of the speed range each shaft angle trims in.
 
-use super::Study;
+use super::{CaseOutcome, Study};
 use crate::mission::tilt::{tilt_sweep, TiltPoint};
 use crate::output::columns::Columns;
 use crate::pipeline::file::Study as Kind;
@@ -11,15 +11,8 @@ use crate::pipeline::{Case, Plan};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// One case's sweep.
-#[derive(Debug, Clone)]
-pub struct Sweep {
-    pub aircraft_id: String,
-    pub case_id: String,
-    pub case_index: usize,
-    /// The points, or why the case could not be built.
-    pub points: Result<Vec<TiltPoint>, String>,
-}
+/// One case's sweep: its points, or why the case could not be built.
+pub type Sweep = CaseOutcome<Vec<TiltPoint>>;
 
 pub struct Tilt;
 
@@ -43,25 +36,20 @@ impl Study for Tilt {
                 t.max_speed_mps,
             )
         });
-        Sweep {
-            aircraft_id: plan.aircraft[case.aircraft].id.clone(),
-            case_id: case.id.clone(),
-            case_index: case.index,
-            points,
-        }
+        Sweep::of(plan, case, points)
     }
 
     fn ids<'a>(&self, s: &'a Sweep) -> (&'a str, &'a str) {
-        (&s.aircraft_id, &s.case_id)
+        s.ids()
     }
 
     fn failure(&self, s: &Sweep) -> Option<String> {
-        s.points.as_ref().err().cloned()
+        s.result.as_ref().err().cloned()
     }
 
     fn tables(&self, _plan: &Plan, outcomes: &[&Sweep]) -> Vec<(&'static str, Columns)> {
         let rows: Vec<(&Sweep, &TiltPoint)> =
-            outcomes.iter().flat_map(|s| s.points.iter().flatten().map(move |p| (*s, p))).collect();
+            outcomes.iter().flat_map(|s| s.result.iter().flatten().map(move |p| (*s, p))).collect();
         let mut c = Columns::new();
         c.text("case", rows.iter().map(|r| Some(r.0.case_id.as_str())))
             .uint("case_index", rows.iter().map(|r| Some(r.0.case_index as u32)))
@@ -83,7 +71,7 @@ impl Study for Tilt {
     }
 
     fn finish(&self, plan: &Plan, dir: &Path, kept: &[Sweep]) -> Result<Option<String>, String> {
-        let Some((first, points)) = kept.iter().find_map(|s| s.points.as_ref().ok().map(|p| (s, p))) else {
+        let Some((first, points)) = kept.iter().find_map(|s| s.result.as_ref().ok().map(|p| (s, p))) else {
             return Ok(None);
         };
         if plan.outputs.plots {
