@@ -227,30 +227,34 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
     let meta = manifest(Vec::new(), 0, 0).metadata("");
 
     let mut progress = Progress::new(cases.len(), opts.quiet, opts.verbose);
-    // Rendezvous: one chunk is written while the next is computed; no more are held.
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<S::Outcome>>(0);
+    // Rendezvous: one chunk is written while the next is encoded and the one after computed.
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<crate::output::parts::Encoded>>(0);
     let writer_dir = dir.clone();
     let keeps = study.keeps(plan);
+    // A chunk's tables, per aircraft in the chunk's order, built and encoded on the pool.
+    let encode = |chunk: &[S::Outcome]| -> Result<Vec<crate::output::parts::Encoded>, String> {
+        use rayon::prelude::*;
+        let mut ids: Vec<&str> = Vec::new();
+        for o in chunk {
+            let id = study.ids(o).0;
+            if !ids.contains(&id) {
+                ids.push(id);
+            }
+        }
+        let tables = ids
+            .par_iter()
+            .map(|id| {
+                let of: Vec<&S::Outcome> = chunk.iter().filter(|o| study.ids(o).0 == *id).collect();
+                (id.to_string(), study.tables(plan, &of))
+            })
+            .collect();
+        crate::output::parts::encode(tables, &meta).map_err(|e| format!("cannot encode parts: {e}"))
+    };
     let result = std::thread::scope(|s| {
         let writer = s.spawn(move || -> Result<Vec<crate::output::manifest::Part>, String> {
-            let mut w = PartWriter::new(&writer_dir, (k, n), meta);
+            let mut w = PartWriter::new(&writer_dir, (k, n));
             for chunk in rx {
-                // Per aircraft, in the chunk's order.
-                let mut ids: Vec<&str> = Vec::new();
-                for o in &chunk {
-                    let id = study.ids(o).0;
-                    if !ids.contains(&id) {
-                        ids.push(id);
-                    }
-                }
-                let tables = ids
-                    .iter()
-                    .map(|id| {
-                        let of: Vec<&S::Outcome> = chunk.iter().filter(|o| study.ids(o).0 == *id).collect();
-                        (id.to_string(), study.tables(plan, &of))
-                    })
-                    .collect();
-                w.write_chunk(tables).map_err(|e| format!("{}: cannot write parts: {e}", writer_dir.display()))?;
+                w.write_chunk(chunk).map_err(|e| format!("{}: cannot write parts: {e}", writer_dir.display()))?;
             }
             Ok(w.written)
         });
@@ -259,7 +263,8 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
         let sent = plan.run(
             &cases,
             |c| study.evaluate(plan, c),
-            |chunk| {
+            encode,
+            |chunk, encoded| {
                 for o in &chunk {
                     let Some(why) = study.failure(o) else { continue };
                     failed_cases += 1;
@@ -296,7 +301,13 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
                 if keeps {
                     kept.extend(chunk.iter().cloned());
                 }
-                tx.send(chunk).map_err(|_| ())
+                match encoded {
+                    Ok(parts) => tx.send(parts).map_err(|_| ()),
+                    Err(e) => {
+                        side_error.get_or_insert(e);
+                        Err(())
+                    }
+                }
             },
         );
         drop(tx);

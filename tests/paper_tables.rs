@@ -38,7 +38,8 @@ fn fleet() -> &'static [SummaryRow] {
         plan.run(
             &cases,
             |c| plan.evaluate_case(c),
-            |chunk| {
+            |_| (),
+            |chunk, ()| {
                 for r in chunk {
                     let Outcome::Flown { results, .. } = r.outcome else { panic!("{} did not load", r.aircraft_id) };
                     for m in results {

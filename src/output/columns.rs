@@ -73,11 +73,32 @@ impl Columns {
         self
     }
 
+    /// `category` from runs of equal values: (value, rows).
+    pub fn category_runs<'s>(&mut self, name: &str, runs: impl IntoIterator<Item = (&'s str, usize)>) -> &mut Self {
+        let mut dict: Vec<&str> = Vec::new();
+        let mut keys: Vec<u32> = Vec::new();
+        for (v, n) in runs {
+            let k = dict.iter().position(|d| *d == v).unwrap_or_else(|| {
+                dict.push(v);
+                dict.len() - 1
+            }) as u32;
+            keys.resize(keys.len() + n, k);
+        }
+        let array = DictionaryArray::<UInt32Type>::new(UInt32Array::from(keys), Arc::new(StringArray::from(dict)));
+        let data_type = array.data_type().clone();
+        self.push(name, "", data_type, true, Arc::new(array));
+        self
+    }
+
     /// A float column without nulls, stored as 32-bit floats (7 significant digits): for the
     /// per-step tables, where it halves the volume and no plot or sum needs more.
     /// A value that is not finite in 32 bits is written as null (its case has failed).
     pub fn dense(&mut self, name: &str, unit: &str, values: Vec<f64>) -> &mut Self {
-        let narrow: Vec<f32> = values.into_iter().map(|v| v as f32).collect();
+        self.dense32(name, unit, values.into_iter().map(|v| v as f32).collect())
+    }
+
+    /// `dense`, for values already narrowed to 32 bits.
+    pub fn dense32(&mut self, name: &str, unit: &str, narrow: Vec<f32>) -> &mut Self {
         let array: Float32Array = if narrow.iter().all(|v| v.is_finite()) {
             narrow.into()
         } else {
@@ -139,7 +160,7 @@ impl Columns {
             .set_key_value_metadata(Some(kv))
             .set_compression(Compression::ZSTD(ZstdLevel::try_new(level).map_err(std::io::Error::other)?))
             .set_dictionary_enabled(false)
-            .set_max_row_group_row_count(Some(256 * 1024));
+            .set_max_row_group_row_count(Some(ROW_GROUP_ROWS));
         for f in &self.fields {
             let path = ColumnPath::from(f.name().as_str());
             match f.data_type() {
@@ -160,30 +181,77 @@ impl Columns {
 
     /// Writes the batch to `path` atomically at a zstd level (1 is fastest).
     pub fn write_with(&self, path: &Path, metadata: &[(String, String)], level: i32) -> std::io::Result<()> {
-        let batch = self.batch(metadata).map_err(std::io::Error::other)?;
+        let bytes = self.encode(metadata, level)?;
+        write_atomically(path, |file| std::io::Write::write_all(file, &bytes))
+    }
+
+    /// The whole Parquet file in memory, its columns (and row groups) encoded and compressed in
+    /// parallel on the rayon pool of the caller. Each column chunk is encoded alone and the file
+    /// is assembled in column order, so the bytes do not depend on the number of threads.
+    pub fn encode(&self, metadata: &[(String, String)], level: i32) -> std::io::Result<Vec<u8>> {
+        use parquet::arrow::arrow_writer::{compute_leaves, ArrowColumnChunk};
+        use rayon::prelude::*;
+        fn io(e: impl std::error::Error + Send + Sync + 'static) -> std::io::Error {
+            std::io::Error::other(e)
+        }
+        let batch = self.batch(metadata).map_err(io)?;
         let props = self.properties(level, metadata)?;
-        write_atomically(path, |file| {
-            let mut writer = ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(std::io::Error::other)?;
-            writer.write(&batch).map_err(std::io::Error::other)?;
-            writer.close().map_err(std::io::Error::other)?;
-            Ok(())
-        })
+        let writer = ArrowWriter::try_new(Vec::new(), batch.schema(), Some(props)).map_err(io)?;
+        let (mut file, factory) = writer.into_serialized_writer().map_err(io)?;
+        let rows = batch.num_rows();
+        let groups: Vec<RecordBatch> = (0..rows)
+            .step_by(ROW_GROUP_ROWS)
+            .map(|start| batch.slice(start, ROW_GROUP_ROWS.min(rows - start)))
+            .collect();
+        let schema = batch.schema();
+        let encoded: Vec<Vec<ArrowColumnChunk>> = groups
+            .par_iter()
+            .enumerate()
+            .map(|(g, group)| {
+                let writers = factory.create_column_writers(g)?;
+                writers
+                    .into_par_iter()
+                    .zip(schema.fields().par_iter().zip(group.columns().par_iter()))
+                    .map(|(mut w, (field, column))| {
+                        for leaf in compute_leaves(field, column)? {
+                            w.write(&leaf)?;
+                        }
+                        w.close()
+                    })
+                    .collect::<parquet::errors::Result<Vec<_>>>()
+            })
+            .collect::<parquet::errors::Result<Vec<_>>>()
+            .map_err(io)?;
+        for group in encoded {
+            let mut row_group = file.next_row_group().map_err(io)?;
+            for chunk in group {
+                chunk.append_to_row_group(&mut row_group).map_err(io)?;
+            }
+            row_group.close().map_err(io)?;
+        }
+        file.into_inner().map_err(io)
     }
 }
 
-/// Calls `fill` on a temporary file beside `path`, syncs it, then renames it to `path`.
-/// On any error the temporary file is removed and `path` is left as it was.
+/// Rows per Parquet row group, at most (a part of a large chunk holds several).
+const ROW_GROUP_ROWS: usize = 256 * 1024;
+
+/// Calls `fill` on a buffered temporary file beside `path`, syncs it, then renames it to `path`.
+/// On any error the temporary file is removed and `path` is left as it was. The buffer matters:
+/// polars writes a Parquet file in pieces of a few bytes (11,780 `write` calls for one aircraft's
+/// consolidated tables before it).
 pub fn write_atomically(
     path: &Path,
-    fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+    fill: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)?;
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     let tmp = dir.join(format!(".{name}.tmp-{}", super::place::token()));
     let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
+        let mut file = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(&tmp)?);
         fill(&mut file)?;
+        let file = file.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()?;
         std::fs::rename(&tmp, path)
     })();

@@ -4,8 +4,9 @@
 
 use super::columns::Columns;
 use crate::mission::evaluate::MissionResult;
-use crate::mission::fly::flag;
+use crate::mission::fly::{flag, GroupTrace, SegmentResult, Trace};
 use crate::mission::plan::SegmentKind;
+use crate::physics::battery::PackPoint;
 use crate::pipeline::{CaseResult, Outcome, Plan};
 use std::path::{Path, PathBuf};
 
@@ -16,32 +17,54 @@ pub const KINDS: [&str; 7] = ["summary", "segments", "traces", "rotors", "tilt",
 pub struct PartWriter {
     pub dir: PathBuf,
     pub shard: (usize, usize),
-    pub metadata: Vec<(String, String)>,
     chunk: usize,
     /// Files written, relative to `dir`, with their rows and sizes.
     pub written: Vec<super::manifest::Part>,
 }
 
 impl PartWriter {
-    pub fn new(dir: &Path, shard: (usize, usize), metadata: Vec<(String, String)>) -> Self {
-        PartWriter { dir: dir.to_path_buf(), shard, metadata, chunk: 0, written: Vec::new() }
+    pub fn new(dir: &Path, shard: (usize, usize)) -> Self {
+        PartWriter { dir: dir.to_path_buf(), shard, chunk: 0, written: Vec::new() }
     }
 
-    /// Writes one chunk: for each aircraft (in the chunk's order), its tables by kind.
-    pub fn write_chunk(&mut self, tables: Vec<(String, Vec<(&'static str, Columns)>)>) -> std::io::Result<()> {
-        for (id, kinds) in tables {
-            let name = format!("part-{}of{}-{:05}.parquet", self.shard.0, self.shard.1, self.chunk);
-            for (kind, cols) in kinds {
-                let rel = format!("{kind}/aircraft={id}/{name}");
-                let path = self.dir.join(&rel);
-                cols.write_with(&path, &self.metadata, 1)?;
-                let bytes = std::fs::metadata(&path)?.len();
-                self.written.push(super::manifest::Part { path: rel, rows: cols.rows() as u64, bytes });
-            }
+    /// Writes one encoded chunk (`encode`): for each aircraft, in the chunk's order, its files by
+    /// kind.
+    pub fn write_chunk(&mut self, parts: Vec<Encoded>) -> std::io::Result<()> {
+        let name = format!("part-{}of{}-{:05}.parquet", self.shard.0, self.shard.1, self.chunk);
+        for part in parts {
+            let rel = format!("{}/aircraft={}/{name}", part.kind, part.aircraft);
+            super::columns::write_atomically(&self.dir.join(&rel), |f| std::io::Write::write_all(f, &part.bytes))?;
+            self.written.push(super::manifest::Part { path: rel, rows: part.rows, bytes: part.bytes.len() as u64 });
         }
         self.chunk += 1;
         Ok(())
     }
+}
+
+/// One part file, encoded and compressed, not yet written.
+pub struct Encoded {
+    pub aircraft: String,
+    pub kind: &'static str,
+    pub rows: u64,
+    pub bytes: Vec<u8>,
+}
+
+/// Encodes a chunk's tables, per aircraft (in the chunk's order) and kind, at zstd level 1, all
+/// files and their columns in parallel on the caller's rayon pool.
+pub fn encode(
+    tables: Vec<(String, Vec<(&'static str, Columns)>)>,
+    metadata: &[(String, String)],
+) -> std::io::Result<Vec<Encoded>> {
+    use rayon::prelude::*;
+    let files: Vec<(String, &'static str, Columns)> =
+        tables.into_iter().flat_map(|(id, kinds)| kinds.into_iter().map(move |(k, c)| (id.clone(), k, c))).collect();
+    files
+        .into_par_iter()
+        .map(|(aircraft, kind, cols)| {
+            let bytes = cols.encode(metadata, 1)?;
+            Ok(Encoded { aircraft, kind, rows: cols.rows() as u64, bytes })
+        })
+        .collect()
 }
 
 /// The mission study's tables of one aircraft's results: summary and segments, and traces and
@@ -215,20 +238,14 @@ impl Builder<'_> {
         c
     }
 
-    /// Step rows: (case, mission, segment index, step index, mission time, mission x).
-    fn steps(&self) -> Vec<Step<'_>> {
+    /// The segments of the chunk's flown missions, each with where it starts.
+    fn runs(&self) -> Vec<Run<'_>> {
         let mut out = Vec::new();
         for (r, m) in missions(&self.results) {
+            let Outcome::Flown { aircraft, .. } = &r.outcome else { continue };
             let (mut t0, mut x0) = (0.0, 0.0);
-            for (k, s) in m.segments.iter().enumerate() {
-                let tr = &s.trace;
-                if s.kind == SegmentKind::Cruise {
-                    // Steady: its one step stands at both ends of the segment.
-                    out.push(Step { r, m, k, i: 0, pk: 0, t: t0, x: x0 });
-                    out.push(Step { r, m, k, i: 0, pk: 1, t: t0 + s.duration, x: x0 + s.distance });
-                } else {
-                    out.extend((0..tr.len()).map(|i| Step { r, m, k, i, pk: i, t: t0 + tr.t[i], x: x0 + tr.x[i] }));
-                }
+            for s in &m.segments {
+                out.push(Run { r, m, s, aircraft, t0, x0 });
                 t0 += s.duration;
                 x0 += s.distance;
             }
@@ -237,63 +254,64 @@ impl Builder<'_> {
     }
 
     fn traces(&self) -> Columns {
-        let steps = self.steps();
-        let v = |get: &dyn Fn(&Step) -> f64| steps.iter().map(get).collect::<Vec<f64>>();
+        let runs = self.runs();
+        let v = |get: &dyn Fn(&Run, usize, usize) -> f64| rows(&runs, false, |r, i, pk, _| get(r, i, pk) as f32);
+        let tr = |get: fn(&Trace) -> &[f64]| rows(&runs, false, |r, i, _, _| get(&r.s.trace)[i] as f32);
+        let pack = |get: fn(&PackPoint) -> f64| {
+            rows(&runs, false, |r, _, pk, _| r.s.pack.get(pk).map_or(f32::NAN, |p| get(p) as f32))
+        };
+        let deg = |get: fn(&Trace) -> &[f64]| rows(&runs, false, |r, i, _, _| get(&r.s.trace)[i].to_degrees() as f32);
         let mut c = Columns::new();
-        keys(&mut c, &steps);
-        c.dense("x_m", "m", v(&|s| s.x))
-            .dense("h_m", "m", v(&|s| tr(s).h[s.i]))
-            .dense("vx_mps", "m/s", v(&|s| tr(s).vx[s.i]))
-            .dense("vz_mps", "m/s", v(&|s| tr(s).vz[s.i]))
-            .dense("ax_mps2", "m/s^2", v(&|s| tr(s).ax[s.i]))
-            .dense("az_mps2", "m/s^2", v(&|s| tr(s).az[s.i]))
-            .dense("pitch_deg", "deg", v(&|s| tr(s).pitch[s.i].to_degrees()))
-            .dense("gamma_deg", "deg", v(&|s| tr(s).gamma[s.i].to_degrees()))
-            .dense("alpha_deg", "deg", v(&|s| tr(s).alpha[s.i].to_degrees()))
-            .dense("cl", "1", v(&|s| tr(s).cl[s.i]))
-            .dense("cd", "1", v(&|s| tr(s).cd[s.i]))
-            .dense("lift_n", "N", v(&|s| tr(s).lift[s.i]))
-            .dense("drag_n", "N", v(&|s| tr(s).drag[s.i]))
-            .dense("lift_ratio", "1", v(&|s| tr(s).lift[s.i] / (s.r_mass() * crate::physics::G)))
-            .dense("power_kw", "kW", v(&|s| s.m.drawn(tr(s).power[s.i]) / 1e3))
-            .dense("rotor_power_kw", "kW", v(&|s| tr(s).power[s.i] / 1e3))
-            .dense("imbalance_n", "N", v(&|s| tr(s).imbalance[s.i]))
+        keys(&mut c, &runs, false);
+        c.dense32("x_m", "m", v(&|r, i, pk| r.x(i, pk)))
+            .dense32("h_m", "m", tr(|t| &t.h))
+            .dense32("vx_mps", "m/s", tr(|t| &t.vx))
+            .dense32("vz_mps", "m/s", tr(|t| &t.vz))
+            .dense32("ax_mps2", "m/s^2", tr(|t| &t.ax))
+            .dense32("az_mps2", "m/s^2", tr(|t| &t.az))
+            .dense32("pitch_deg", "deg", deg(|t| &t.pitch))
+            .dense32("gamma_deg", "deg", deg(|t| &t.gamma))
+            .dense32("alpha_deg", "deg", deg(|t| &t.alpha))
+            .dense32("cl", "1", tr(|t| &t.cl))
+            .dense32("cd", "1", tr(|t| &t.cd))
+            .dense32("lift_n", "N", tr(|t| &t.lift))
+            .dense32("drag_n", "N", tr(|t| &t.drag))
+            .dense32("lift_ratio", "1", v(&|r, i, _| r.s.trace.lift[i] / (r.aircraft.mass * crate::physics::G)))
+            .dense32("power_kw", "kW", v(&|r, i, _| r.m.drawn(r.s.trace.power[i]) / 1e3))
+            .dense32("rotor_power_kw", "kW", v(&|r, i, _| r.s.trace.power[i] / 1e3))
+            .dense32("imbalance_n", "N", tr(|t| &t.imbalance))
             // Null without a pack (NaN is written as null).
-            .dense("soc", "1", v(&|s| s.pack().map_or(f64::NAN, |p| p.soc)))
-            .dense("pack_voltage_v", "V", v(&|s| s.pack().map_or(f64::NAN, |p| p.voltage)))
-            .dense("pack_current_a", "A", v(&|s| s.pack().map_or(f64::NAN, |p| p.current)))
-            .dense("c_rate", "1/h", v(&|s| s.pack().map_or(f64::NAN, |p| p.c_rate)))
-            .dense(
+            .dense32("soc", "1", pack(|p| p.soc))
+            .dense32("pack_voltage_v", "V", pack(|p| p.voltage))
+            .dense32("pack_current_a", "A", pack(|p| p.current))
+            .dense32("c_rate", "1/h", pack(|p| p.c_rate))
+            .dense32(
                 "cell_temperature_c",
                 "degC",
-                v(&|s| s.pack().filter(|p| p.temperature > 0.0).map_or(f64::NAN, |p| p.temperature - 273.15)),
+                pack(|p| if p.temperature > 0.0 { p.temperature - 273.15 } else { f64::NAN }),
             )
-            .uint("flags", steps.iter().map(|s| Some(tr(s).flags[s.i])));
+            .uint("flags", rows(&runs, false, |r, i, _, _| Some(r.s.trace.flags[i])));
         c
     }
 
     fn rotors(&self) -> Columns {
-        let steps = self.steps();
-        let rows: Vec<(&Step, usize)> =
-            steps.iter().flat_map(|s| (0..s.m.segments[s.k].trace.groups.len()).map(move |g| (s, g))).collect();
-        let grp = |get: &dyn Fn(&crate::mission::fly::GroupTrace, usize) -> f64| {
-            rows.iter().map(|(s, g)| get(&s.m.segments[s.k].trace.groups[*g], s.i)).collect::<Vec<f64>>()
-        };
-        let step_rows: Vec<Step> = rows.iter().map(|(s, _)| (*s).clone()).collect();
+        let runs = self.runs();
+        let grp =
+            |get: fn(&GroupTrace, usize) -> f64| rows(&runs, true, |r, i, _, g| get(&r.s.trace.groups[g], i) as f32);
         let mut c = Columns::new();
-        keys(&mut c, &step_rows);
-        c.category("group", rows.iter().map(|(s, g)| s.aircraft().groups[*g].name.as_str()))
-            .category("role", rows.iter().map(|(s, g)| role(s.aircraft().groups[*g].role)))
-            .uint("count", rows.iter().map(|(s, g)| Some(s.aircraft().groups[*g].count as u32)))
-            .dense("thrust_n", "N", grp(&|t, i| t.thrust[i]))
-            .dense("thrust_x_n", "N", grp(&|t, i| t.thrust_x[i]))
-            .dense("thrust_z_n", "N", grp(&|t, i| t.thrust_z[i]))
-            .dense("shaft_deg", "deg", grp(&|t, i| t.shaft[i].to_degrees()))
-            .dense("power_kw", "kW", grp(&|t, i| t.total[i] / 1e3))
-            .dense("induced_kw", "kW", grp(&|t, i| t.induced[i] / 1e3))
-            .dense("profile_kw", "kW", grp(&|t, i| t.profile[i] / 1e3))
-            .dense("motion_kw", "kW", grp(&|t, i| t.motion[i] / 1e3))
-            .dense("tip_speed_mps", "m/s", grp(&|t, i| t.tip_speed[i]));
+        keys(&mut c, &runs, true);
+        c.category("group", rows(&runs, true, |r, _, _, g| r.aircraft.groups[g].name.as_str()))
+            .category("role", rows(&runs, true, |r, _, _, g| role(r.aircraft.groups[g].role)))
+            .uint("count", rows(&runs, true, |r, _, _, g| Some(r.aircraft.groups[g].count as u32)))
+            .dense32("thrust_n", "N", grp(|t, i| t.thrust[i]))
+            .dense32("thrust_x_n", "N", grp(|t, i| t.thrust_x[i]))
+            .dense32("thrust_z_n", "N", grp(|t, i| t.thrust_z[i]))
+            .dense32("shaft_deg", "deg", grp(|t, i| t.shaft[i].to_degrees()))
+            .dense32("power_kw", "kW", grp(|t, i| t.total[i] / 1e3))
+            .dense32("induced_kw", "kW", grp(|t, i| t.induced[i] / 1e3))
+            .dense32("profile_kw", "kW", grp(|t, i| t.profile[i] / 1e3))
+            .dense32("motion_kw", "kW", grp(|t, i| t.motion[i] / 1e3))
+            .dense32("tip_speed_mps", "m/s", grp(|t, i| t.tip_speed[i]));
         c
     }
 }
@@ -306,48 +324,71 @@ fn role(r: crate::physics::trim::Role) -> &'static str {
     }
 }
 
-/// The trace a step row reads from.
-fn tr<'a>(s: &Step<'a>) -> &'a crate::mission::fly::Trace {
-    &s.m.segments[s.k].trace
-}
-
-#[derive(Clone)]
-struct Step<'a> {
+/// One flown segment's rows in the per-step tables, with the mission time and distance at its
+/// start. A steady cruise is its one step, standing at both ends of the segment.
+struct Run<'a> {
     r: &'a CaseResult,
     m: &'a MissionResult,
-    k: usize,
-    i: usize,
-    /// Index into the segment's pack states (cruise: 0 start, 1 end).
-    pk: usize,
-    t: f64,
-    x: f64,
+    s: &'a SegmentResult,
+    aircraft: &'a crate::catalog::Aircraft,
+    t0: f64,
+    x0: f64,
 }
 
-impl Step<'_> {
-    /// The pack's state at this row, if the aircraft has one.
-    fn pack(&self) -> Option<&crate::physics::battery::PackPoint> {
-        self.m.segments[self.k].pack.get(self.pk)
+impl Run<'_> {
+    fn cruise(&self) -> bool {
+        self.s.kind == SegmentKind::Cruise
     }
-}
 
-impl Step<'_> {
-    fn aircraft(&self) -> &crate::catalog::Aircraft {
-        match &self.r.outcome {
-            Outcome::Flown { aircraft, .. } => aircraft,
-            Outcome::Invalid { .. } => unreachable!("steps exist only for flown cases"),
+    /// Step rows: the trace's steps, or the cruise's two ends.
+    fn steps(&self) -> usize {
+        if self.cruise() {
+            2
+        } else {
+            self.s.trace.len()
         }
     }
 
-    fn r_mass(&self) -> f64 {
-        self.aircraft().mass
+    /// Mission time of step `i` (pack index `pk`: the cruise's end is 1).
+    fn t(&self, i: usize, pk: usize) -> f64 {
+        if self.cruise() {
+            self.t0 + pk as f64 * self.s.duration
+        } else {
+            self.t0 + self.s.trace.t[i]
+        }
+    }
+
+    /// Mission distance of step `i`.
+    fn x(&self, i: usize, pk: usize) -> f64 {
+        if self.cruise() {
+            self.x0 + pk as f64 * self.s.distance
+        } else {
+            self.x0 + self.s.trace.x[i]
+        }
     }
 }
 
-/// The key columns of step rows: case, mission, landing, segment, mission time.
-fn keys(c: &mut Columns, steps: &[Step]) {
-    c.category("case", steps.iter().map(|s| s.r.case.id.as_str()))
-        .category("mission", steps.iter().map(|s| s.m.mission.name()))
-        .category("landing", steps.iter().map(|s| s.m.landing.name()))
-        .category("segment", steps.iter().map(|s| s.m.segments[s.k].kind.name()))
-        .dense("t_s", "s", steps.iter().map(|s| s.t).collect());
+/// A value per step row of `runs` (per step and rotor group with `groups`), in row order:
+/// `f(run, step index, pack index, group)`.
+fn rows<'a, T>(runs: &[Run<'a>], groups: bool, f: impl Fn(&Run<'a>, usize, usize, usize) -> T) -> Vec<T> {
+    let per = |r: &Run| if groups { r.s.trace.groups.len() } else { 1 };
+    let mut out = Vec::with_capacity(runs.iter().map(|r| r.steps() * per(r)).sum());
+    for r in runs {
+        for j in 0..r.steps() {
+            let (i, pk) = if r.cruise() { (0, j) } else { (j, j) };
+            out.extend((0..per(r)).map(|g| f(r, i, pk, g)));
+        }
+    }
+    out
+}
+
+/// The key columns of step rows (of step x group rows with `groups`): case, mission, landing,
+/// segment, mission time; the text keys built run by run.
+fn keys(c: &mut Columns, runs: &[Run], groups: bool) {
+    let n = |r: &Run| r.steps() * if groups { r.s.trace.groups.len() } else { 1 };
+    c.category_runs("case", runs.iter().map(|r| (r.r.case.id.as_str(), n(r))))
+        .category_runs("mission", runs.iter().map(|r| (r.m.mission.name(), n(r))))
+        .category_runs("landing", runs.iter().map(|r| (r.m.landing.name(), n(r))))
+        .category_runs("segment", runs.iter().map(|r| (r.s.kind.name(), n(r))))
+        .dense32("t_s", "s", rows(runs, groups, |r, i, pk, _| r.t(i, pk) as f32));
 }

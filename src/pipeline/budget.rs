@@ -159,9 +159,10 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
         }
     }
     let chunk = (plan.outputs.chunk_cases as u64).min(need.cases.max(1));
-    // One chunk computed while the one before is written.
+    // One chunk computed while the one before is encoded (the writer then holds only its
+    // compressed bytes).
     need.results = per_case.saturating_mul((2 * chunk).min(need.cases.max(1)));
-    // The writer's columns for one aircraft's share of a chunk.
+    // The columns of the chunk being encoded.
     need.writer = writer_rows.saturating_mul(chunk);
     if plan.outputs.plots {
         need.plots = per_case.saturating_mul(need.cases);

@@ -446,19 +446,34 @@ impl Plan {
     }
 
     /// Evaluates `cases` with `eval` in chunks of `outputs.chunk_cases`, in parallel within a
-    /// chunk; hands each chunk, in case order, to `sink` before the next is started on. Results
-    /// do not depend on the thread count: each case is computed the same way whoever computes it.
-    pub fn run<T: Send, E>(
+    /// chunk, and turns each chunk into its output with `encode` while the next chunk is computed
+    /// (both on the rayon pool, so every thread computes or encodes); hands each chunk with its
+    /// output, in case order, to `sink`. At most two chunks are held. Results do not depend on
+    /// the thread count: each case is computed, and each chunk encoded, the same way whoever
+    /// does it.
+    pub fn run<T: Send + Sync, U: Send, E>(
         &self,
         cases: &[&Case],
         eval: impl Fn(&Case) -> T + Sync,
-        mut sink: impl FnMut(Vec<T>) -> Result<(), E>,
+        encode: impl Fn(&[T]) -> U + Sync,
+        mut sink: impl FnMut(Vec<T>, U) -> Result<(), E>,
     ) -> Result<(), E> {
-        for chunk in cases.chunks(self.outputs.chunk_cases) {
-            let results: Vec<T> = chunk.par_iter().map(|c| eval(c)).collect();
-            sink(results)?;
+        let mut chunks = cases.chunks(self.outputs.chunk_cases.max(1));
+        let mut pending: Option<Vec<T>> = None;
+        loop {
+            let next = chunks.next();
+            let (computed, encoded) = rayon::join(
+                || next.map(|chunk| chunk.par_iter().map(|c| eval(c)).collect::<Vec<T>>()),
+                || pending.as_deref().map(&encode),
+            );
+            if let (Some(done), Some(out)) = (pending.take(), encoded) {
+                sink(done, out)?;
+            }
+            match computed {
+                Some(c) => pending = Some(c),
+                None => return Ok(()),
+            }
         }
-        Ok(())
     }
 
     /// SHA-256 of each aircraft file (and its airfoil table), as `id=hex` pairs.
