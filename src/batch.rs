@@ -42,8 +42,8 @@ pub struct Report {
     pub failures: Vec<String>,
     /// Charts written, relative to the output folder.
     pub plots: Vec<String>,
-    /// The recording written and its rows per entity.
-    pub recording: Option<(PathBuf, std::collections::BTreeMap<String, usize>)>,
+    /// The recording written, with its entities and rows.
+    pub recording: Option<(PathBuf, usize, usize)>,
 }
 
 /// Failed cases named in a report, at most.
@@ -353,7 +353,7 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
     let plots = if opts.shard.is_none() { list_plots(&out.join("plots")) } else { Vec::new() };
     #[cfg(feature = "rerun")]
     let recording = match (recorder, &opts.rerun) {
-        (Some(r), Some(p)) => Some((p.clone(), r.finish()?)),
+        (Some(r), Some(p)) => r.finish().map(|s| Some((p.clone(), s.entities, s.rows)))?,
         _ => None,
     };
     #[cfg(not(feature = "rerun"))]

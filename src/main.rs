@@ -249,12 +249,12 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
                 if !report.plots.is_empty() {
                     println!("plots: {} charts in {}", report.plots.len(), out.join("plots").display());
                 }
-                if let Some((p, rows)) = &report.recording {
+                if let Some((p, entities, rows)) = &report.recording {
                     println!(
                         "recording: {} ({} entities, {} rows); open with `rerun {}`",
                         p.display(),
-                        rows.len(),
-                        rows.values().sum::<usize>(),
+                        entities,
+                        rows,
                         p.display()
                     );
                 }

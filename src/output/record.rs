@@ -6,7 +6,7 @@
 use crate::mission::plan::SegmentKind;
 use crate::physics::G;
 use crate::pipeline::{CaseResult, Outcome};
-use rerun::{LineStrips2D, RecordingStream, RecordingStreamBuilder, Scalars, TimeColumn};
+use rerun::{EntityPath, EntityPathPart, LineStrips2D, RecordingStream, RecordingStreamBuilder, Scalars, TimeColumn};
 use std::path::{Path, PathBuf};
 
 /// Name of the timeline: seconds from the start of each mission.
@@ -18,8 +18,21 @@ pub struct Recorder {
     stream: Option<RecordingStream>,
     tmp: PathBuf,
     path: PathBuf,
-    /// Rows logged per entity path, for the caller's report and for tests.
-    pub rows: std::collections::BTreeMap<String, usize>,
+    /// Entities and rows logged, for the caller's report.
+    pub stats: Stats,
+}
+
+/// What a recording holds.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Stats {
+    pub entities: usize,
+    pub rows: usize,
+}
+
+/// An entity path from its parts. Not from a string: the SDK keeps every path it parses from a
+/// string in a global cache for the life of the process (60 KB per recorded case, heaptrack).
+fn entity<'s>(parts: impl IntoIterator<Item = &'s &'s str>) -> EntityPath {
+    EntityPath::new(parts.into_iter().map(|p| EntityPathPart::new(*p)).collect())
 }
 
 fn err(e: impl std::fmt::Display) -> String {
@@ -46,29 +59,38 @@ impl Recorder {
             .map_err(|e| format!("{}: {e}", tmp.display()))?;
         stream.set_sink(Box::new(sink));
         crate::output::place::register(&tmp);
-        Ok(Recorder { stream: Some(stream), tmp, path: path.to_path_buf(), rows: Default::default() })
+        Ok(Recorder { stream: Some(stream), tmp, path: path.to_path_buf(), stats: Stats::default() })
     }
 
-    fn scalars(&mut self, entity: String, times: &[f64], values: Vec<f64>) -> Result<(), String> {
+    fn scalars(&mut self, entity: EntityPath, times: &[f64], values: Vec<f64>) -> Result<(), String> {
         let n = values.len();
         self.stream()
             .send_columns(
-                entity.as_str(),
+                entity,
                 [TimeColumn::new_duration_secs(TIMELINE, times.iter().copied())],
                 Scalars::update_fields().with_scalars(values).columns_of_unit_batches().map_err(err)?,
             )
             .map_err(err)?;
-        *self.rows.entry(entity).or_default() += n;
+        self.stats.entities += 1;
+        self.stats.rows += n;
         Ok(())
     }
 
     /// Records the traces of a chunk of cases.
     pub fn add<'a>(&mut self, results: impl IntoIterator<Item = &'a CaseResult>) -> Result<(), String> {
+        // What the previous chunk logged has left the process before this one is recorded.
+        self.stream().flush_blocking().map_err(err)?;
+        // The SDK's threads free what others allocated, and glibc's per-thread arenas keep those
+        // pages: give them back, or resident memory grows with the cases recorded (0.54 MB per
+        // case, while the live heap stays at 79 MB: heaptrack at 50 and 200 cases).
+        // SAFETY: malloc_trim only releases free memory; it has no preconditions.
+        unsafe { libc::malloc_trim(0) };
         for r in results {
             let Outcome::Flown { aircraft, results: missions } = &r.outcome else { continue };
             let weight = aircraft.mass * G;
             for m in missions {
-                let base = format!("{}/{}/{}_{}", r.aircraft_id, r.case.id, m.mission.name(), m.landing.name());
+                let flight = format!("{}_{}", m.mission.name(), m.landing.name());
+                let base = [r.aircraft_id.as_str(), r.case.id.as_str(), flight.as_str()];
                 let (mut t0, mut x0) = (0.0, 0.0);
                 let mut path: Vec<[f32; 2]> = Vec::new();
                 for s in &m.segments {
@@ -83,42 +105,39 @@ impl Recorder {
                         (0..tr.len()).map(|i| (i, t0 + tr.t[i], x0 + tr.x[i])).collect()
                     };
                     let times: Vec<f64> = idx.iter().map(|p| p.1).collect();
-                    let seg = format!("{base}/{}", s.kind.name());
+                    let seg = |rest: &[&str]| entity(base.iter().chain([&s.kind.name()]).chain(rest));
                     let col = |f: &dyn Fn(usize) -> f64| idx.iter().map(|p| f(p.0)).collect::<Vec<f64>>();
-                    self.scalars(format!("{seg}/power_kw/total"), &times, col(&|i| tr.power[i] / 1e3))?;
+                    self.scalars(seg(&["power_kw", "total"]), &times, col(&|i| tr.power[i] / 1e3))?;
                     for (g, gt) in aircraft.groups.iter().zip(&tr.groups) {
-                        self.scalars(format!("{seg}/power_kw/{}", g.name), &times, col(&|i| gt.total[i] / 1e3))?;
-                        self.scalars(format!("{seg}/thrust_n/{}", g.name), &times, col(&|i| gt.thrust[i]))?;
-                        self.scalars(
-                            format!("{seg}/shaft_deg/{}", g.name),
-                            &times,
-                            col(&|i| gt.shaft[i].to_degrees()),
-                        )?;
+                        self.scalars(seg(&["power_kw", &g.name]), &times, col(&|i| gt.total[i] / 1e3))?;
+                        self.scalars(seg(&["thrust_n", &g.name]), &times, col(&|i| gt.thrust[i]))?;
+                        self.scalars(seg(&["shaft_deg", &g.name]), &times, col(&|i| gt.shaft[i].to_degrees()))?;
                     }
-                    self.scalars(format!("{seg}/pitch_deg"), &times, col(&|i| tr.pitch[i].to_degrees()))?;
-                    self.scalars(format!("{seg}/alpha_deg"), &times, col(&|i| tr.alpha[i].to_degrees()))?;
-                    self.scalars(format!("{seg}/lift_ratio"), &times, col(&|i| tr.lift[i] / weight))?;
+                    self.scalars(seg(&["pitch_deg"]), &times, col(&|i| tr.pitch[i].to_degrees()))?;
+                    self.scalars(seg(&["alpha_deg"]), &times, col(&|i| tr.alpha[i].to_degrees()))?;
+                    self.scalars(seg(&["lift_ratio"]), &times, col(&|i| tr.lift[i] / weight))?;
                     path.extend(idx.iter().map(|p| [p.2 as f32, tr.h[p.0] as f32]));
                     t0 += s.duration;
                     x0 += s.distance;
                 }
-                let entity = format!("{base}/trajectory");
-                self.stream().log_static(entity.as_str(), &LineStrips2D::new([path])).map_err(err)?;
-                *self.rows.entry(entity).or_default() += 1;
+                let trajectory = entity(base.iter().chain(&["trajectory"]));
+                self.stream().log_static(trajectory, &LineStrips2D::new([path])).map_err(err)?;
+                self.stats.entities += 1;
+                self.stats.rows += 1;
             }
         }
-        // What this chunk logged leaves the process before the next chunk is recorded.
-        self.stream().flush_blocking().map_err(err)?;
+        // Written by the SDK's threads while the next chunk is computed; `add` waits for it.
+        self.stream().flush_async().map_err(err)?;
         Ok(())
     }
 
     /// Flushes and closes the recording and moves it into place.
-    pub fn finish(mut self) -> Result<std::collections::BTreeMap<String, usize>, String> {
+    pub fn finish(mut self) -> Result<Stats, String> {
         if let Some(stream) = self.stream.take() {
             stream.flush_blocking().map_err(err)?;
         }
         std::fs::rename(&self.tmp, &self.path).map_err(|e| format!("{}: {e}", self.path.display()))?;
-        Ok(std::mem::take(&mut self.rows))
+        Ok(self.stats)
     }
 
     fn stream(&self) -> &RecordingStream {
