@@ -215,11 +215,15 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
             .map_or_else(|| plan.path.display().to_string(), |n| n.to_string_lossy().to_string()),
         pipeline_sha256: plan.sha256.clone(),
         catalog_sha256: plan.catalog_hashes(),
-        settings: format!(
+        settings: (format!(
             "power_basis={:?},atmosphere={:?},dt_s={}",
             plan.settings.basis, plan.settings.atmosphere, plan.params.dt_s
-        )
-        .to_lowercase(),
+        ) + &if plan.params.tolerance > 0.0 {
+            format!(",tolerance={},max_dt_s={}", plan.params.tolerance, plan.params.max_dt_s)
+        } else {
+            String::new()
+        })
+            .to_lowercase(),
         cases,
         failed,
         parts,

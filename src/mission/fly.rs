@@ -128,6 +128,11 @@ pub struct SegmentResult {
     /// Steps with a rotor in the vortex-ring band, and the time they span, s.
     pub vortex_ring_steps: usize,
     pub vortex_ring_time: f64,
+    /// Instants evaluated (cruise: 1).
+    pub steps: usize,
+    /// Estimated error of `energy`, J: Richardson's estimate from the same steps taken two at a
+    /// time (fixed steps), or the sum of the accepted panels' Simpson estimates (tolerance).
+    pub energy_error: f64,
     /// For cruise, the one steady step (steady flight repeats it); otherwise every step.
     pub trace: Trace,
     /// With a pack and traces: its state at every trace row (cruise: start and end).
@@ -377,6 +382,8 @@ pub fn fly_segment_keeping(
     let (mut vrs_steps, mut vrs_time) = (0, 0.0);
     let mut prev: Option<(f64, f64, f64)> = None; // (t, vx, power)
     let mut guess = 0.0;
+    // The trapezoidal energy over every second step, for Richardson's error estimate.
+    let (mut coarse, mut even): (f64, Option<(f64, f64)>) = (0.0, None);
     for i in 0..=n {
         let t = if i == n { plan.duration } else { i as f64 * dt };
         let s = step(aircraft, plan, &modes, allocator.as_ref(), atmosphere, t, guess);
@@ -395,6 +402,12 @@ pub fn fly_segment_keeping(
         );
         if let Some((t0, _, p0)) = prev {
             energy += 0.5 * (p0 + p) * (t - t0);
+        }
+        if i % 2 == 0 || i == n {
+            if let Some((t0, p0)) = even {
+                coarse += 0.5 * (p0 + p) * (t - t0);
+            }
+            even = Some((t, p));
         }
         peak = peak.max(p);
         union |= f;
@@ -419,6 +432,9 @@ pub fn fly_segment_keeping(
         first_failure: first,
         vortex_ring_steps: vrs_steps,
         vortex_ring_time: vrs_time,
+        steps: n + 1,
+        // Trapezoid error goes as h^2: E - E_h ~ (E_h - E_2h) / 3.
+        energy_error: (energy - coarse).abs() / 3.0,
         trace,
         pack: Vec::new(),
     }
@@ -441,6 +457,8 @@ fn steady(aircraft: &Aircraft, plan: &SegmentPlan, modes: &[Mode], atmosphere: A
         first_failure: (failed > 0).then_some(0.0),
         vortex_ring_steps: usize::from(f & flag::VORTEX_RING != 0),
         vortex_ring_time: 0.0,
+        steps: 1,
+        energy_error: 0.0,
         trace,
         pack: Vec::new(),
     };
@@ -463,5 +481,172 @@ impl SegmentResult {
         self.duration = duration;
         self.energy = self.trace.power[0] * duration;
         self.distance = self.trace.vx[0] * duration;
+    }
+}
+
+/// How the steps of the transient segments are sized when only their totals are kept.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Relative error of a segment's energy (and distance) to aim at.
+    pub relative: f64,
+    /// Longest step, s: the first panels are this long, so nothing shorter than about this is
+    /// skipped before the error estimate can see it.
+    pub max_dt: f64,
+    /// Where a flag changes (a limit, the vortex ring), steps are halved down to this, s: the
+    /// first failing instant is known to within it.
+    pub resolution: f64,
+}
+
+/// One evaluated instant of a segment.
+#[derive(Debug, Clone, Copy)]
+struct Point {
+    t: f64,
+    power: f64,
+    vx: f64,
+    flags: u32,
+    /// Largest rotor thrust over its limit (1 at the limit).
+    thrust_ratio: f64,
+}
+
+/// Simpson's rule over [a, b] with midpoint m, of power and of horizontal speed.
+fn simpson(a: &Point, m: &Point, b: &Point) -> (f64, f64) {
+    let h = (b.t - a.t) / 6.0;
+    (h * (a.power + 4.0 * m.power + b.power), h * (a.vx + 4.0 * m.vx + b.vx))
+}
+
+/// The parabola through a, m, b (m midway) at t.
+fn parabola(a: f64, m: f64, b: f64, s: f64) -> f64 {
+    // s in [0, 1] over [a, b]: Lagrange form on nodes 0, 1/2, 1.
+    a * (2.0 * s - 1.0) * (s - 1.0) - 4.0 * m * s * (s - 1.0) + b * s * (2.0 * s - 1.0)
+}
+
+/// Flies a transient segment keeping only its totals, with steps sized by an error estimate
+/// (adaptive Simpson, Lyness 1969): each panel [a, b] is split in two and the two halves'
+/// Simpson sums compared with the whole's; a panel is accepted when that difference / 15 is
+/// within its share of `relative` x the segment's energy, when Simpson's parabola predicts the
+/// quarter points' power within `relative` x the segment's peak power (so the peak is resolved
+/// as the energy is), and when no flag changes across it nor a rotor comes within 2 % of its
+/// thrust limit, unless the panel is already `resolution` short. Energy and distance take the
+/// accepted panels' Richardson-corrected sums.
+pub fn fly_segment_to_tolerance(
+    aircraft: &Aircraft,
+    plan: &SegmentPlan,
+    atmosphere: Atmosphere,
+    tol: Tolerance,
+) -> SegmentResult {
+    let modes = modes(aircraft, plan.attitude);
+    if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
+        return steady(aircraft, plan, &modes, atmosphere);
+    }
+    let allocator = match plan.attitude {
+        Attitude::Fixed(p) => Some(aircraft.layout.allocator(&modes, p)),
+        Attitude::WingBorne | Attitude::FlightPath { .. } => None,
+    };
+    let guess = std::cell::Cell::new(0.0);
+    let eval = |t: f64| -> Point {
+        let s = step(aircraft, plan, &modes, allocator.as_ref(), atmosphere, t, guess.get());
+        guess.set(s.trim.pitch);
+        let thrust_ratio = aircraft
+            .groups
+            .iter()
+            .zip(&s.trim.thrust)
+            .map(|(g, th)| th.magnitude() / g.count as f64 / g.max_thrust)
+            .fold(0.0, f64::max);
+        let (power, flags) = record(aircraft, &modes, atmosphere, &s, 0.0, None, false);
+        Point { t, power, vx: s.vx, flags, thrust_ratio }
+    };
+    let duration = plan.duration;
+    let panels = (duration / tol.max_dt.max(tol.resolution) - 1e-9).ceil().max(1.0) as usize;
+    let grid: Vec<Point> = (0..=2 * panels).map(|i| eval(duration * i as f64 / (2 * panels) as f64)).collect();
+    // Scales of the error shares, from the first panels.
+    let (mut first_energy, mut peak) = (0.0, 0.0f64);
+    for k in 0..panels {
+        first_energy += simpson(&grid[2 * k], &grid[2 * k + 1], &grid[2 * k + 2]).0;
+    }
+    for p in &grid {
+        peak = peak.max(p.power.abs());
+    }
+    let energy_tol = tol.relative * first_energy.abs().max(peak * duration * 1e-3);
+    let power_tol = tol.relative * peak.max(1.0);
+    let mut points: Vec<Point> = vec![grid[0]];
+    let (mut energy, mut distance, mut error) = (0.0, 0.0, 0.0);
+    struct Ctx<'e, F: Fn(f64) -> Point> {
+        eval: &'e F,
+        power_tol: f64,
+        resolution: f64,
+    }
+    /// Refines [a, b] (midpoint m, Simpson sums `whole`) to `eps`; pushes the points after a in
+    /// time order; returns (energy, distance, estimated energy error).
+    fn panel<F: Fn(f64) -> Point>(
+        c: &Ctx<F>,
+        a: Point,
+        m: Point,
+        b: Point,
+        whole: (f64, f64),
+        eps: f64,
+        out: &mut Vec<Point>,
+    ) -> (f64, f64, f64) {
+        let l = (c.eval)(0.5 * (a.t + m.t));
+        let r = (c.eval)(0.5 * (m.t + b.t));
+        let (left, right) = (simpson(&a, &l, &m), simpson(&m, &r, &b));
+        let diff = (left.0 + right.0 - whole.0, left.1 + right.1 - whole.1);
+        let pointwise = (l.power - parabola(a.power, m.power, b.power, 0.25))
+            .abs()
+            .max((r.power - parabola(a.power, m.power, b.power, 0.75)).abs());
+        let five = [&a, &l, &m, &r, &b];
+        let flags_change = five.iter().any(|p| p.flags != a.flags);
+        let near_limit = five.iter().any(|p| p.thrust_ratio > 0.98) && five.iter().any(|p| p.thrust_ratio <= 1.0);
+        let short = b.t - a.t <= 2.0 * c.resolution;
+        let accurate = diff.0.abs() <= 15.0 * eps && pointwise <= c.power_tol;
+        if short || (accurate && !flags_change && !near_limit) {
+            out.extend([l, m, r, b]);
+            // Simpson's estimate assumes a smooth integrand. A short panel accepted because it
+            // can no longer be split may hold a jump (a rotor that stops drops its profile power):
+            // there the parabola's misfit over the panel bounds the error instead.
+            let err =
+                if accurate { diff.0.abs() / 15.0 } else { (diff.0.abs() / 15.0).max(pointwise * (b.t - a.t) / 2.0) };
+            return (left.0 + right.0 + diff.0 / 15.0, left.1 + right.1 + diff.1 / 15.0, err);
+        }
+        let one = panel(c, a, l, m, left, 0.5 * eps, out);
+        let two = panel(c, m, r, b, right, 0.5 * eps, out);
+        (one.0 + two.0, one.1 + two.1, one.2 + two.2)
+    }
+    let ctx = Ctx { eval: &eval, power_tol, resolution: tol.resolution };
+    for k in 0..panels {
+        let (a, m, b) = (grid[2 * k], grid[2 * k + 1], grid[2 * k + 2]);
+        let (e, d, err) = panel(&ctx, a, m, b, simpson(&a, &m, &b), energy_tol / panels as f64, &mut points);
+        energy += e;
+        distance += d;
+        error += err;
+    }
+    let (mut union, mut failed, mut first, mut vrs_steps, mut vrs_time) = (0, 0, None, 0, 0.0);
+    let mut peak_power = 0.0f64;
+    for (i, p) in points.iter().enumerate() {
+        union |= p.flags;
+        peak_power = peak_power.max(p.power);
+        if p.flags & flag::FAILING != 0 {
+            failed += 1;
+            first.get_or_insert(p.t);
+        }
+        if p.flags & flag::VORTEX_RING != 0 {
+            vrs_steps += 1;
+            vrs_time += if i > 0 { p.t - points[i - 1].t } else { 0.0 };
+        }
+    }
+    SegmentResult {
+        kind: plan.kind,
+        duration,
+        energy,
+        peak_power,
+        distance,
+        flags: union,
+        failed_steps: failed,
+        first_failure: first,
+        vortex_ring_steps: vrs_steps,
+        vortex_ring_time: vrs_time,
+        steps: points.len(),
+        energy_error: error,
+        trace: empty_trace(aircraft, 0),
+        pack: Vec::new(),
     }
 }

@@ -271,6 +271,13 @@ pub struct MissionParams {
     pub non_vertical_pitch: DescentPitch,
     /// Time step, s.
     pub dt_s: f64,
+    /// Relative energy error per segment that sizes the steps of a run that keeps no traces
+    /// (`fly::fly_segment_to_tolerance`); 0, the default, flies every segment at `dt_s`.
+    pub tolerance: f64,
+    /// With a tolerance: the longest step, s.
+    pub max_dt_s: f64,
+    /// With a tolerance: where a flag changes, steps are refined down to this, s.
+    pub limit_resolution_s: f64,
 }
 
 impl Default for MissionParams {
@@ -301,6 +308,9 @@ impl Default for MissionParams {
             non_vertical_pitch_speed_mps: 50.0,
             non_vertical_pitch: DescentPitch::Eq35,
             dt_s: 0.1,
+            tolerance: 0.0,
+            max_dt_s: 10.0,
+            limit_resolution_s: 0.05,
         }
     }
 }
@@ -351,6 +361,20 @@ impl MissionParams {
         positive("dt_s", self.dt_s)?;
         if self.dt_s < 1e-4 {
             return Err(("dt_s".into(), format!("must be at least 1e-4 s (a 10 kHz step), got {}", self.dt_s)));
+        }
+        if !(self.tolerance.is_finite() && (0.0..=0.01).contains(&self.tolerance)) {
+            return Err((
+                "tolerance".into(),
+                format!("must be within [0, 0.01] (0: fixed steps), got {}", self.tolerance),
+            ));
+        }
+        positive("max_dt_s", self.max_dt_s)?;
+        positive("limit_resolution_s", self.limit_resolution_s)?;
+        if self.limit_resolution_s < 1e-4 || self.limit_resolution_s > self.max_dt_s {
+            return Err((
+                "limit_resolution_s".into(),
+                format!("must be within [1e-4 s, max_dt_s = {} s], got {}", self.max_dt_s, self.limit_resolution_s),
+            ));
         }
         positive("non_vertical_sink_mps", self.non_vertical_sink_mps)?;
         positive("non_vertical_pitch_speed_mps", self.non_vertical_pitch_speed_mps)?;

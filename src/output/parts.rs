@@ -234,7 +234,9 @@ impl Builder<'_> {
             .float("distance_m", "m", seg(&|m, k| m.segments[k].distance))
             .text("flags", rows.iter().map(|&(_, m, k)| Some(flag::names(m.segments[k].flags).join("+"))))
             .uint("vortex_ring_steps", rows.iter().map(|&(_, m, k)| Some(m.segments[k].vortex_ring_steps as u32)))
-            .float("vortex_ring_s", "s", seg(&|m, k| m.segments[k].vortex_ring_time));
+            .float("vortex_ring_s", "s", seg(&|m, k| m.segments[k].vortex_ring_time))
+            .uint("steps", rows.iter().map(|&(_, m, k)| Some(m.segments[k].steps as u32)))
+            .float("energy_error_kwh", "kWh", seg(&|m, k| m.drawn(m.segments[k].energy_error) / 3.6e6));
         c
     }
 

@@ -7,8 +7,9 @@ use super::{variants, Plan};
 use crate::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
 use std::collections::BTreeSet;
 
-/// Resident size of the program before any case: binary, allocator arenas, thread stacks.
-pub const BASE_BYTES: u64 = 64 << 20;
+/// Resident size of the program before any case: binary, allocator arenas, thread stacks, the
+/// aggregation (a summaries-only `fleet-sweep` peaks at 72 MB).
+pub const BASE_BYTES: u64 = 80 << 20;
 /// One case of a plan (its id, index and parameter list), before its parameters.
 pub const CASE_BYTES: u64 = 160;
 /// One parameter assignment of a case (path string and value) and its value column.
@@ -19,11 +20,11 @@ const STEP_BYTES: u64 = 16 * 8 + 4;
 const GROUP_STEP_BYTES: u64 = 9 * 8;
 /// The pack's state at one step, kept with traces (and its copy while it is handed over).
 const PACK_STEP_BYTES: u64 = 2 * 40;
-/// One written trace row while its chunk is encoded: the row's keys and 32-bit columns, the
-/// 64-bit column being built, and Parquet's page buffers.
-const TRACE_ROW_BYTES: u64 = 48 + 22 * 4 + 8 + 64;
+/// One written trace row while its chunk is encoded: the row's keys and 32-bit columns, and the
+/// column encoders' pages, plain and compressed, all columns at once on the pool.
+const TRACE_ROW_BYTES: u64 = 2 * (48 + 22 * 4 + 8 + 64);
 /// One written rotor row (per step and group).
-const ROTOR_ROW_BYTES: u64 = 48 + 15 * 4 + 8 + 64;
+const ROTOR_ROW_BYTES: u64 = 2 * (48 + 15 * 4 + 8 + 64);
 /// A flown mission's results without traces (segments, totals, reason).
 const MISSION_BYTES: u64 = 4 << 10;
 

@@ -1,0 +1,76 @@
+//! Steps sized by accuracy (`[mission] tolerance`, `fly::fly_segment_to_tolerance`): energies
+//! against a fine fixed-step reference, and a limit that a coarse fixed step misses.
+
+use evtol_mission::catalog;
+use evtol_mission::mission::fly::{flag, fly_segment, fly_segment_to_tolerance, Tolerance};
+use evtol_mission::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
+use evtol_mission::physics::atmosphere::Atmosphere;
+use std::path::Path;
+
+const TOL: Tolerance = Tolerance { relative: 1e-5, max_dt: 10.0, resolution: 0.05 };
+
+#[test]
+fn every_transient_segment_of_the_fleet_meets_its_energy_within_1e_4_of_a_0_01_s_reference() {
+    // The reference is the trapezoid at 0.01 s, whose own error is ~100x below the 0.1 s one's
+    // (6e-6 at most on fleet-sweep): a bound of 1e-4 (issue 12) checks the tolerance's steps,
+    // not the reference's. The estimate the segment reports must cover the error it makes.
+    let params = MissionParams::default();
+    for id in ["alia-250-like", "s4-like", "vx4-like", "generic-tilt"] {
+        let a = catalog::load(Path::new(&format!("catalog/{id}.toml"))).unwrap();
+        for (mission, landing) in [
+            (Mission::Main, Landing::Vertical),
+            (Mission::Main, Landing::NonVertical),
+            (Mission::Reserve, Landing::Vertical),
+        ] {
+            for seg in params.plan(mission, landing).iter().filter(|s| s.kind != SegmentKind::Cruise) {
+                let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.01, false);
+                let adaptive = fly_segment_to_tolerance(&a, seg, Atmosphere::PaperConstant, TOL);
+                let fixed = (seg.duration / 0.1).ceil() as usize + 1;
+                let rel = (adaptive.energy - fine.energy).abs() / fine.energy;
+                let what = format!("{id} {} {} {}", mission.name(), landing.name(), seg.kind.name());
+                assert!(rel < 1e-4, "{what}: energy {rel:.2e} from the 0.01 s reference");
+                assert!((adaptive.distance - fine.distance).abs() <= 1e-4 * fine.distance.max(1.0), "{what}: distance");
+                assert_eq!(adaptive.flags, fine.flags, "{what}: flags");
+                assert!(adaptive.steps < fixed, "{what}: {} steps, more than the 0.1 s grid's {fixed}", adaptive.steps);
+                assert!(
+                    (adaptive.energy - fine.energy).abs() <= 10.0 * adaptive.energy_error + 1e-6 * fine.energy,
+                    "{what}: error {:.3e} J, estimated {:.3e} J",
+                    adaptive.energy - fine.energy,
+                    adaptive.energy_error
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_short_excursion_over_a_thrust_limit_is_caught_where_a_coarse_step_misses_it() {
+    // The generic aircraft's transition climb, its rear lift rotors rated just under the peak
+    // thrust the 0.01 s reference reaches: only a short stretch around the peak is over the
+    // limit. A 5 s fixed step samples past it; the tolerance's steps, refined wherever a rotor
+    // comes within 2 % of its limit, must find it, and its first instant within the stated
+    // 0.05 s resolution of the reference's.
+    let params = MissionParams::default();
+    let plan = params.plan(Mission::Main, Landing::Vertical);
+    let seg = plan.iter().find(|s| s.kind == SegmentKind::TransitionClimb).unwrap();
+    let mut a = catalog::load(Path::new("catalog/generic-tilt.toml")).unwrap();
+    let rear = a.groups.iter().position(|g| g.name == "rear_lift").unwrap();
+    let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.01, true);
+    let per_rotor: Vec<f64> = fine.trace.groups[rear].thrust.iter().map(|t| t / a.groups[rear].count as f64).collect();
+    let peak = per_rotor.iter().cloned().fold(0.0, f64::max);
+    a.groups[rear].max_thrust = peak * (1.0 - 2e-5);
+    let over = per_rotor.iter().filter(|&&t| t > a.groups[rear].max_thrust).count();
+    let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.01, false);
+    assert!(fine.flags & flag::THRUST_LIMIT != 0 && over > 0 && over < 300, "{over} reference steps over the limit");
+    let coarse = fly_segment(&a, seg, Atmosphere::PaperConstant, 5.0, false);
+    assert_eq!(
+        coarse.flags & flag::THRUST_LIMIT,
+        0,
+        "the 5 s step should miss a {:.2} s excursion",
+        over as f64 * 0.01
+    );
+    let adaptive = fly_segment_to_tolerance(&a, seg, Atmosphere::PaperConstant, TOL);
+    assert!(adaptive.flags & flag::THRUST_LIMIT != 0, "the tolerance's steps miss the excursion");
+    let (t_ref, t) = (fine.first_failure.unwrap(), adaptive.first_failure.unwrap());
+    assert!((t - t_ref).abs() <= 0.05 + 0.01, "first over the limit at {t} s, the reference at {t_ref} s");
+}
