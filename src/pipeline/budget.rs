@@ -13,7 +13,7 @@ pub const BASE_BYTES: u64 = 80 << 20;
 /// One case of a plan (its id, index and parameter list), before its parameters.
 pub const CASE_BYTES: u64 = 160;
 /// One parameter assignment of a case (path string and value) and its value column.
-pub const PARAM_BYTES: u64 = 72;
+pub const PARAM_BYTES: u64 = 150;
 /// One kept time step of a trace: 16 floats and the flags.
 const STEP_BYTES: u64 = 16 * 8 + 4;
 /// One kept time step of one rotor group: 9 floats.
@@ -25,6 +25,10 @@ const PACK_STEP_BYTES: u64 = 2 * 40;
 const TRACE_ROW_BYTES: u64 = 2 * (48 + 22 * 4 + 8 + 64);
 /// One written rotor row (per step and group).
 const ROTOR_ROW_BYTES: u64 = 2 * (48 + 15 * 4 + 8 + 64);
+/// One written mission row in the consolidation: its summary row, five segment rows, its fleet
+/// row, and polars' copies while it sorts, joins and pivots them (`pipelines/million.toml`:
+/// 4.17 GB peak for 10^6 rows, of which the cases 0.73 GB).
+const AGGREGATE_ROW_BYTES: u64 = 3600;
 /// A flown mission's results without traces (segments, totals, reason).
 const MISSION_BYTES: u64 = 4 << 10;
 
@@ -40,6 +44,9 @@ pub struct Need {
     pub writer: u64,
     /// Results kept for the figures (every case of a plotted run).
     pub plots: u64,
+    /// The consolidation of a whole run (polars holding the summary, segment and fleet tables
+    /// and their sorts and joins); `evtol aggregate` of a sharded run needs the same.
+    pub aggregation: u64,
     pub cases: u64,
     /// Time steps of the largest case, all missions and landings.
     pub steps_per_case: u64,
@@ -47,18 +54,19 @@ pub struct Need {
 
 impl Need {
     pub fn total(&self) -> u64 {
-        self.base + self.plan + self.results + self.writer + self.plots
+        self.base + self.plan + self.results + self.writer + self.plots + self.aggregation
     }
 
     pub fn describe(&self) -> String {
         format!(
-            "{} cases, up to {} steps each: cases {}, results in flight {}, writer {}, figures {}",
+            "{} cases, up to {} steps each: cases {}, results in flight {}, writer {}, figures {}, consolidation {}",
             self.cases,
             self.steps_per_case,
             gb(self.plan),
             gb(self.results),
             gb(self.writer),
-            gb(self.plots)
+            gb(self.plots),
+            gb(self.aggregation)
         )
     }
 }
@@ -159,7 +167,7 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
             writer_rows = writer_rows.max(n * row);
         }
     }
-    let chunk = (plan.outputs.chunk_cases as u64).min(need.cases.max(1));
+    let chunk = (plan.chunk_size() as u64).min(need.cases.max(1));
     // One chunk computed while the one before is encoded (the writer then holds only its
     // compressed bytes).
     need.results = per_case.saturating_mul((2 * chunk).min(need.cases.max(1)));
@@ -167,6 +175,12 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
     need.writer = writer_rows.saturating_mul(chunk);
     if plan.outputs.plots {
         need.plots = per_case.saturating_mul(need.cases);
+    }
+    // A whole run consolidates what it wrote (a shard leaves that to `evtol aggregate`).
+    if shard.is_none() {
+        let landings = aircraft.iter().map(|(l, _, _)| l.len() as u64).max().unwrap_or(1);
+        let rows = need.cases.saturating_mul(plan.missions.len() as u64 * landings);
+        need.aggregation = rows.saturating_mul(AGGREGATE_ROW_BYTES);
     }
     need
 }

@@ -48,6 +48,9 @@ pub struct Case {
     pub params: Vec<(String, Param)>,
 }
 
+/// Cases per chunk, at least, of a run without per-step rows (`Plan::chunk_size`).
+pub const SUMMARY_CHUNK_CASES: usize = 256;
+
 /// A pipeline ready to run.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -445,7 +448,19 @@ impl Plan {
         self.cases.iter().filter(|c| c.index % n == k - 1).collect()
     }
 
-    /// Evaluates `cases` with `eval` in chunks of `outputs.chunk_cases`, in parallel within a
+    /// Cases per chunk: `outputs.chunk_cases`, or at least `SUMMARY_CHUNK_CASES` for a run that
+    /// keeps no per-step rows. Its cases hold a few kB each, and each chunk's part files cost a
+    /// zstd context per column to write and another to read: at 8 cases a chunk that was a fifth
+    /// of a summaries-only run's time (perf).
+    pub fn chunk_size(&self) -> usize {
+        if !self.outputs.traces && !self.outputs.rotors && !self.settings.keep_traces {
+            self.outputs.chunk_cases.max(SUMMARY_CHUNK_CASES)
+        } else {
+            self.outputs.chunk_cases.max(1)
+        }
+    }
+
+    /// Evaluates `cases` with `eval` in chunks of `chunk_size()`, in parallel within a
     /// chunk, and turns each chunk into its output with `encode` while the next chunk is computed
     /// (both on the rayon pool, so every thread computes or encodes); hands each chunk with its
     /// output, in case order, to `sink`. At most two chunks are held. Results do not depend on
@@ -458,7 +473,7 @@ impl Plan {
         encode: impl Fn(&[T]) -> U + Sync,
         mut sink: impl FnMut(Vec<T>, U) -> Result<(), E>,
     ) -> Result<(), E> {
-        let mut chunks = cases.chunks(self.outputs.chunk_cases.max(1));
+        let mut chunks = cases.chunks(self.chunk_size());
         let mut pending: Option<Vec<T>> = None;
         loop {
             let next = chunks.next();
