@@ -246,7 +246,8 @@ pub enum Keep {
 }
 
 /// Rotor powers of a step, added to `trace` when there is one (every column, or with `full`
-/// false only time and power): (total power W, flags).
+/// false only time and power): (total power W, flags, the largest share of a rotor's thrust or
+/// motor rating used: 1 at a limit).
 fn record(
     aircraft: &Aircraft,
     modes: &[Mode],
@@ -255,10 +256,11 @@ fn record(
     x: f64,
     mut trace: Option<&mut Trace>,
     full: bool,
-) -> (f64, u32) {
+) -> (f64, u32, f64) {
     let rho = atmosphere.density(s.h);
     let mut power = 0.0;
     let mut flags = s.flags;
+    let mut ratio = 0.0f64;
     for (i, (g, th)) in aircraft.groups.iter().zip(&s.trim.thrust).enumerate() {
         let magnitude = th.magnitude();
         let shaft = if magnitude > 0.0 {
@@ -293,6 +295,7 @@ fn record(
         if g.max_power.is_some_and(|m| p.total > m * (1.0 + 1e-12)) {
             flags |= flag::POWER_LIMIT;
         }
+        ratio = ratio.max(op.thrust / g.max_thrust).max(g.max_power.map_or(0.0, |m| p.total / m));
         let n = g.count as f64;
         if let Some(trace) = trace.as_deref_mut().filter(|_| full) {
             let gt = &mut trace.groups[i];
@@ -308,11 +311,11 @@ fn record(
         }
         power += p.total * n;
     }
-    let Some(trace) = trace else { return (power, flags) };
+    let Some(trace) = trace else { return (power, flags, ratio) };
     trace.t.push(s.t);
     trace.power.push(power);
     if !full {
-        return (power, flags);
+        return (power, flags, ratio);
     }
     trace.x.push(x);
     trace.h.push(s.h);
@@ -329,7 +332,7 @@ fn record(
     trace.drag.push(s.wing.drag);
     trace.imbalance.push(s.imbalance);
     trace.flags.push(flags);
-    (power, flags)
+    (power, flags, ratio)
 }
 
 fn empty_trace(aircraft: &Aircraft, capacity: usize) -> Trace {
@@ -391,7 +394,7 @@ pub fn fly_segment_keeping(
         if let Some((t0, vx0, _)) = prev {
             x += 0.5 * (vx0 + s.vx) * (t - t0); // Eq. 18, trapezoidal
         }
-        let (p, f) = record(
+        let (p, f, _) = record(
             aircraft,
             &modes,
             atmosphere,
@@ -444,7 +447,7 @@ pub fn fly_segment_keeping(
 fn steady(aircraft: &Aircraft, plan: &SegmentPlan, modes: &[Mode], atmosphere: Atmosphere) -> SegmentResult {
     let mut trace = empty_trace(aircraft, 1);
     let s = step(aircraft, plan, modes, None, atmosphere, 0.0, 0.0);
-    let (p, f) = record(aircraft, modes, atmosphere, &s, 0.0, Some(&mut trace), true);
+    let (p, f, _) = record(aircraft, modes, atmosphere, &s, 0.0, Some(&mut trace), true);
     let failed = usize::from(f & flag::FAILING != 0);
     let mut r = SegmentResult {
         kind: plan.kind,
@@ -504,8 +507,8 @@ struct Point {
     power: f64,
     vx: f64,
     flags: u32,
-    /// Largest rotor thrust over its limit (1 at the limit).
-    thrust_ratio: f64,
+    /// Largest share of a rotor's thrust limit or motor rating used (1 at the limit).
+    limit_ratio: f64,
 }
 
 /// Simpson's rule over [a, b] with midpoint m, of power and of horizontal speed.
@@ -526,7 +529,7 @@ fn parabola(a: f64, m: f64, b: f64, s: f64) -> f64 {
 /// within its share of `relative` x the segment's energy, when Simpson's parabola predicts the
 /// quarter points' power within `relative` x the segment's peak power (so the peak is resolved
 /// as the energy is), and when no flag changes across it nor a rotor comes within 2 % of its
-/// thrust limit, unless the panel is already `resolution` short. Energy and distance take the
+/// thrust limit or motor rating, unless the panel is already `resolution` short. Energy and distance take the
 /// accepted panels' Richardson-corrected sums.
 pub fn fly_segment_to_tolerance(
     aircraft: &Aircraft,
@@ -546,14 +549,8 @@ pub fn fly_segment_to_tolerance(
     let eval = |t: f64| -> Point {
         let s = step(aircraft, plan, &modes, allocator.as_ref(), atmosphere, t, guess.get());
         guess.set(s.trim.pitch);
-        let thrust_ratio = aircraft
-            .groups
-            .iter()
-            .zip(&s.trim.thrust)
-            .map(|(g, th)| th.magnitude() / g.count as f64 / g.max_thrust)
-            .fold(0.0, f64::max);
-        let (power, flags) = record(aircraft, &modes, atmosphere, &s, 0.0, None, false);
-        Point { t, power, vx: s.vx, flags, thrust_ratio }
+        let (power, flags, limit_ratio) = record(aircraft, &modes, atmosphere, &s, 0.0, None, false);
+        Point { t, power, vx: s.vx, flags, limit_ratio }
     };
     let duration = plan.duration;
     let panels = (duration / tol.max_dt.max(tol.resolution) - 1e-9).ceil().max(1.0) as usize;
@@ -595,7 +592,7 @@ pub fn fly_segment_to_tolerance(
             .max((r.power - parabola(a.power, m.power, b.power, 0.75)).abs());
         let five = [&a, &l, &m, &r, &b];
         let flags_change = five.iter().any(|p| p.flags != a.flags);
-        let near_limit = five.iter().any(|p| p.thrust_ratio > 0.98) && five.iter().any(|p| p.thrust_ratio <= 1.0);
+        let near_limit = five.iter().any(|p| p.limit_ratio > 0.98) && five.iter().any(|p| p.limit_ratio <= 1.0);
         let short = b.t - a.t <= 2.0 * c.resolution;
         let accurate = diff.0.abs() <= 15.0 * eps && pointwise <= c.power_tol;
         if short || (accurate && !flags_change && !near_limit) {
