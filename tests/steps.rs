@@ -74,3 +74,25 @@ fn a_short_excursion_over_a_thrust_limit_is_caught_where_a_coarse_step_misses_it
     let (t_ref, t) = (fine.first_failure.unwrap(), adaptive.first_failure.unwrap());
     assert!((t - t_ref).abs() <= 0.05 + 0.01, "first over the limit at {t} s, the reference at {t_ref} s");
 }
+
+#[test]
+fn a_battery_pack_flown_to_a_tolerance_keeps_its_range_and_binding_limit() {
+    // The pack's pass (Heun's rule over the instants the tolerance chose) against the same pass
+    // over 0.01 s steps, for the three Table 9 aircraft with their P42A packs: the limit that
+    // binds must be the same, the range with the pack within 5e-4 (measured: 1.5e-4 at most on
+    // pipelines/feasibility.toml), the landing charge within 1e-4 of charge.
+    use evtol_mission::mission::evaluate::{evaluate, Settings};
+    for id in ["alia-250-like-p42a", "s4-like-p42a", "vx4-like-p42a"] {
+        let a = catalog::load(Path::new(&format!("catalog/{id}.toml"))).unwrap();
+        let fine = MissionParams { dt_s: 0.01, ..MissionParams::default() };
+        let coarse = MissionParams { tolerance: 1e-4, ..MissionParams::default() };
+        let (f, _) = evaluate(&a, &fine, Landing::Vertical, Settings::default());
+        let (c, _) = evaluate(&a, &coarse, Landing::Vertical, Settings::default());
+        let (fr, cr) = (f.battery_range.unwrap(), c.battery_range.unwrap());
+        assert!((cr - fr).abs() <= 5e-4 * fr, "{id}: range {cr} m against {fr} m");
+        let (fp, cp) = (f.pack.unwrap(), c.pack.unwrap());
+        assert!((cp.landing_soc - fp.landing_soc).abs() <= 1e-4, "{id}: landing charge");
+        let names = |m: &evtol_mission::mission::evaluate::MissionResult| m.binding.as_ref().map(|b| b.names.clone());
+        assert_eq!(names(&c), names(&f), "{id}: binding limit");
+    }
+}

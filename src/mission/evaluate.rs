@@ -1,7 +1,7 @@
 //! A whole mission for one aircraft: fly the segments, budget the energy, and get the range of
 //! Eq. 36, with the reserve of Table 1 (10 % of the main range, flown low). No I/O.
 
-use super::fly::{flag, fly_segment_keeping, fly_segment_to_tolerance, Keep, SegmentResult, Tolerance};
+use super::fly::{flag, fly_segment_keeping, fly_segment_to_tolerance_keeping, Keep, SegmentResult, Tolerance};
 use super::plan::{Landing, Mission, MissionParams, ReserveCruise, ReserveSpeed, SegmentKind};
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
@@ -259,13 +259,13 @@ pub fn evaluate(
                     (false, true) => Keep::Power,
                     (false, false) => Keep::Totals,
                 };
-                if params.tolerance > 0.0 && keep == Keep::Totals {
+                if params.tolerance > 0.0 && keep != Keep::Everything {
                     let tol = Tolerance {
                         relative: params.tolerance,
                         max_dt: params.max_dt_s,
                         resolution: params.limit_resolution_s,
                     };
-                    fly_segment_to_tolerance(aircraft, plan, settings.atmosphere, tol)
+                    fly_segment_to_tolerance_keeping(aircraft, plan, settings.atmosphere, tol, keep == Keep::Power)
                 } else {
                     fly_segment_keeping(aircraft, plan, settings.atmosphere, params.dt_s, keep)
                 }

@@ -537,6 +537,19 @@ pub fn fly_segment_to_tolerance(
     atmosphere: Atmosphere,
     tol: Tolerance,
 ) -> SegmentResult {
+    fly_segment_to_tolerance_keeping(aircraft, plan, atmosphere, tol, false)
+}
+
+/// `fly_segment_to_tolerance`, keeping with `power` the time and power of every instant
+/// evaluated, in time order (what a battery pack's pass reads, as `Keep::Power`).
+pub fn fly_segment_to_tolerance_keeping(
+    aircraft: &Aircraft,
+    plan: &SegmentPlan,
+    atmosphere: Atmosphere,
+    tol: Tolerance,
+    power: bool,
+) -> SegmentResult {
+    let keep_power = power;
     let modes = modes(aircraft, plan.attitude);
     if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
         return steady(aircraft, plan, &modes, atmosphere);
@@ -643,7 +656,14 @@ pub fn fly_segment_to_tolerance(
         vortex_ring_time: vrs_time,
         steps: points.len(),
         energy_error: error,
-        trace: empty_trace(aircraft, 0),
+        trace: {
+            let mut trace = empty_trace(aircraft, 0);
+            if keep_power {
+                trace.t = points.iter().map(|p| p.t).collect();
+                trace.power = points.iter().map(|p| p.power).collect();
+            }
+            trace
+        },
         pack: Vec::new(),
     }
 }
