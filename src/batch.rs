@@ -215,15 +215,7 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
             .map_or_else(|| plan.path.display().to_string(), |n| n.to_string_lossy().to_string()),
         pipeline_sha256: plan.sha256.clone(),
         catalog_sha256: plan.catalog_hashes(),
-        settings: (format!(
-            "power_basis={:?},atmosphere={:?},dt_s={}",
-            plan.settings.basis, plan.settings.atmosphere, plan.params.dt_s
-        ) + &if plan.params.tolerance > 0.0 {
-            format!(",tolerance={},max_dt_s={}", plan.params.tolerance, plan.params.max_dt_s)
-        } else {
-            String::new()
-        })
-            .to_lowercase(),
+        settings: settings(plan),
         cases,
         failed,
         parts,
@@ -371,6 +363,18 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
         plots,
         recording,
     })
+}
+
+/// The settings two runs must share to be compared (the manifest's `settings`); the tolerance
+/// only where a run sets one, so earlier runs' settings still match.
+fn settings(plan: &Plan) -> String {
+    let p = &plan.params;
+    let mut s =
+        format!("power_basis={:?},atmosphere={:?},dt_s={}", plan.settings.basis, plan.settings.atmosphere, p.dt_s);
+    if p.tolerance > 0.0 {
+        s += &format!(",tolerance={},max_dt_s={}", p.tolerance, p.max_dt_s);
+    }
+    s.to_lowercase()
 }
 
 /// The case ids a selection's ranks pick from a finished run's fleet table (main missions that

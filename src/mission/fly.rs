@@ -350,6 +350,64 @@ fn empty_trace(aircraft: &Aircraft, capacity: usize) -> Trace {
     Trace { groups: aircraft.groups.iter().map(|_| group()).collect(), ..Trace::default() }
 }
 
+/// What a segment's instants add up to besides its integrals: peak power, flags, failures and the
+/// vortex ring, the same whichever way the instants were chosen.
+#[derive(Debug, Default)]
+struct Tally {
+    peak: f64,
+    flags: u32,
+    failed: usize,
+    first_failure: Option<f64>,
+    vortex_ring_steps: usize,
+    vortex_ring_time: f64,
+    steps: usize,
+}
+
+impl Tally {
+    /// The instant `t`, `since` s after the one before, drawing `power` W with `flags`.
+    fn add(&mut self, t: f64, since: f64, power: f64, flags: u32) {
+        self.steps += 1;
+        self.peak = self.peak.max(power);
+        self.flags |= flags;
+        if flags & flag::FAILING != 0 {
+            self.failed += 1;
+            self.first_failure.get_or_insert(t);
+        }
+        if flags & flag::VORTEX_RING != 0 {
+            self.vortex_ring_steps += 1;
+            self.vortex_ring_time += since;
+        }
+    }
+
+    /// The segment's result, with its integrals.
+    fn result(self, plan: &SegmentPlan, duration: f64, integrals: Integrals, trace: Trace) -> SegmentResult {
+        SegmentResult {
+            kind: plan.kind,
+            duration,
+            energy: integrals.energy,
+            peak_power: self.peak,
+            distance: integrals.distance,
+            flags: self.flags,
+            failed_steps: self.failed,
+            first_failure: self.first_failure,
+            vortex_ring_steps: self.vortex_ring_steps,
+            vortex_ring_time: self.vortex_ring_time,
+            steps: self.steps,
+            energy_error: integrals.energy_error,
+            trace,
+            pack: Vec::new(),
+        }
+    }
+}
+
+/// A segment's energy (J) and distance (m), and the estimated error of the energy (J).
+#[derive(Debug, Default, Clone, Copy)]
+struct Integrals {
+    energy: f64,
+    distance: f64,
+    energy_error: f64,
+}
+
 /// Flies a segment with time step `dt` (the last step shortened to end exactly at the duration).
 /// With `keep_trace` every step is kept in the result's trace; without, only the totals.
 pub fn fly_segment(
@@ -381,8 +439,7 @@ pub fn fly_segment_keeping(
         Attitude::Fixed(p) => Some(aircraft.layout.allocator(&modes, p)),
         Attitude::WingBorne | Attitude::FlightPath { .. } => None,
     };
-    let (mut x, mut energy, mut peak, mut union, mut failed, mut first) = (0.0, 0.0, 0.0f64, 0, 0, None);
-    let (mut vrs_steps, mut vrs_time) = (0, 0.0);
+    let (mut x, mut energy, mut tally) = (0.0, 0.0, Tally::default());
     let mut prev: Option<(f64, f64, f64)> = None; // (t, vx, power)
     let mut guess = 0.0;
     // The trapezoidal energy over every second step, for Richardson's error estimate.
@@ -412,35 +469,12 @@ pub fn fly_segment_keeping(
             }
             even = Some((t, p));
         }
-        peak = peak.max(p);
-        union |= f;
-        if f & flag::FAILING != 0 {
-            failed += 1;
-            first.get_or_insert(t);
-        }
-        if f & flag::VORTEX_RING != 0 {
-            vrs_steps += 1;
-            vrs_time += prev.map_or(0.0, |(t0, _, _)| t - t0);
-        }
+        tally.add(t, prev.map_or(0.0, |(t0, _, _)| t - t0), p, f);
         prev = Some((t, s.vx, p));
     }
-    SegmentResult {
-        kind: plan.kind,
-        duration: plan.duration,
-        energy,
-        peak_power: peak,
-        distance: x,
-        flags: union,
-        failed_steps: failed,
-        first_failure: first,
-        vortex_ring_steps: vrs_steps,
-        vortex_ring_time: vrs_time,
-        steps: n + 1,
-        // Trapezoid error goes as h^2: E - E_h ~ (E_h - E_2h) / 3.
-        energy_error: (energy - coarse).abs() / 3.0,
-        trace,
-        pack: Vec::new(),
-    }
+    // Trapezoid error goes as h^2: E - E_h ~ (E_h - E_2h) / 3.
+    let integrals = Integrals { energy, distance: x, energy_error: (energy - coarse).abs() / 3.0 };
+    tally.result(plan, plan.duration, integrals, trace)
 }
 
 /// Steady flight (cruise): one trimmed step stands for the whole segment.
@@ -448,23 +482,9 @@ fn steady(aircraft: &Aircraft, plan: &SegmentPlan, modes: &[Mode], atmosphere: A
     let mut trace = empty_trace(aircraft, 1);
     let s = step(aircraft, plan, modes, None, atmosphere, 0.0, 0.0);
     let (p, f, _) = record(aircraft, modes, atmosphere, &s, 0.0, Some(&mut trace), true);
-    let failed = usize::from(f & flag::FAILING != 0);
-    let mut r = SegmentResult {
-        kind: plan.kind,
-        duration: 0.0,
-        energy: 0.0,
-        peak_power: p,
-        distance: 0.0,
-        flags: f,
-        failed_steps: failed,
-        first_failure: (failed > 0).then_some(0.0),
-        vortex_ring_steps: usize::from(f & flag::VORTEX_RING != 0),
-        vortex_ring_time: 0.0,
-        steps: 1,
-        energy_error: 0.0,
-        trace,
-        pack: Vec::new(),
-    };
+    let mut tally = Tally::default();
+    tally.add(0.0, 0.0, p, f);
+    let mut r = tally.result(plan, 0.0, Integrals::default(), trace);
     r.set_steady_duration(plan.duration);
     r
 }
@@ -540,16 +560,15 @@ pub fn fly_segment_to_tolerance(
     fly_segment_to_tolerance_keeping(aircraft, plan, atmosphere, tol, false)
 }
 
-/// `fly_segment_to_tolerance`, keeping with `power` the time and power of every instant
+/// `fly_segment_to_tolerance`, keeping with `keep_power` the time and power of every instant
 /// evaluated, in time order (what a battery pack's pass reads, as `Keep::Power`).
 pub fn fly_segment_to_tolerance_keeping(
     aircraft: &Aircraft,
     plan: &SegmentPlan,
     atmosphere: Atmosphere,
     tol: Tolerance,
-    power: bool,
+    keep_power: bool,
 ) -> SegmentResult {
-    let keep_power = power;
     let modes = modes(aircraft, plan.attitude);
     if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
         return steady(aircraft, plan, &modes, atmosphere);
@@ -629,41 +648,14 @@ pub fn fly_segment_to_tolerance_keeping(
         distance += d;
         error += err;
     }
-    let (mut union, mut failed, mut first, mut vrs_steps, mut vrs_time) = (0, 0, None, 0, 0.0);
-    let mut peak_power = 0.0f64;
+    let mut tally = Tally::default();
     for (i, p) in points.iter().enumerate() {
-        union |= p.flags;
-        peak_power = peak_power.max(p.power);
-        if p.flags & flag::FAILING != 0 {
-            failed += 1;
-            first.get_or_insert(p.t);
-        }
-        if p.flags & flag::VORTEX_RING != 0 {
-            vrs_steps += 1;
-            vrs_time += if i > 0 { p.t - points[i - 1].t } else { 0.0 };
-        }
+        tally.add(p.t, if i > 0 { p.t - points[i - 1].t } else { 0.0 }, p.power, p.flags);
     }
-    SegmentResult {
-        kind: plan.kind,
-        duration,
-        energy,
-        peak_power,
-        distance,
-        flags: union,
-        failed_steps: failed,
-        first_failure: first,
-        vortex_ring_steps: vrs_steps,
-        vortex_ring_time: vrs_time,
-        steps: points.len(),
-        energy_error: error,
-        trace: {
-            let mut trace = empty_trace(aircraft, 0);
-            if keep_power {
-                trace.t = points.iter().map(|p| p.t).collect();
-                trace.power = points.iter().map(|p| p.power).collect();
-            }
-            trace
-        },
-        pack: Vec::new(),
+    let mut trace = empty_trace(aircraft, 0);
+    if keep_power {
+        trace.t = points.iter().map(|p| p.t).collect();
+        trace.power = points.iter().map(|p| p.power).collect();
     }
+    tally.result(plan, duration, Integrals { energy, distance, energy_error: error }, trace)
 }

@@ -47,13 +47,19 @@ impl Columns {
         self
     }
 
-    /// A text column of few distinct values in long runs (keys of per-step rows), dictionary
-    /// encoded as it is built: each value is compared with the last one only.
+    /// A text column of few distinct values (keys of per-step rows), dictionary encoded as it is
+    /// built.
     pub fn category<'s>(&mut self, name: &str, values: impl IntoIterator<Item = &'s str>) -> &mut Self {
+        self.category_runs(name, values.into_iter().map(|v| (v, 1)))
+    }
+
+    /// `category` from runs of equal values, (value, rows): each run is compared with the last
+    /// one, then with the dictionary's few entries.
+    pub fn category_runs<'s>(&mut self, name: &str, runs: impl IntoIterator<Item = (&'s str, usize)>) -> &mut Self {
         let mut dict: Vec<&str> = Vec::new();
         let mut keys: Vec<u32> = Vec::new();
         let mut last: Option<(&str, u32)> = None;
-        for v in values {
+        for (v, n) in runs {
             let k = match last {
                 Some((l, k)) if std::ptr::eq(l, v) || l == v => k,
                 _ => {
@@ -65,23 +71,6 @@ impl Columns {
                     k
                 }
             };
-            keys.push(k);
-        }
-        let array = DictionaryArray::<UInt32Type>::new(UInt32Array::from(keys), Arc::new(StringArray::from(dict)));
-        let data_type = array.data_type().clone();
-        self.push(name, "", data_type, true, Arc::new(array));
-        self
-    }
-
-    /// `category` from runs of equal values: (value, rows).
-    pub fn category_runs<'s>(&mut self, name: &str, runs: impl IntoIterator<Item = (&'s str, usize)>) -> &mut Self {
-        let mut dict: Vec<&str> = Vec::new();
-        let mut keys: Vec<u32> = Vec::new();
-        for (v, n) in runs {
-            let k = dict.iter().position(|d| *d == v).unwrap_or_else(|| {
-                dict.push(v);
-                dict.len() - 1
-            }) as u32;
             keys.resize(keys.len() + n, k);
         }
         let array = DictionaryArray::<UInt32Type>::new(UInt32Array::from(keys), Arc::new(StringArray::from(dict)));
