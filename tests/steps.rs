@@ -24,20 +24,32 @@ fn every_transient_segment_of_the_fleet_meets_its_energy_within_1e_4_of_a_0_01_s
         ] {
             for seg in params.plan(mission, landing).iter().filter(|s| s.kind != SegmentKind::Cruise) {
                 let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.01, false);
-                let adaptive = fly_segment_to_tolerance(&a, seg, Atmosphere::PaperConstant, TOL);
-                let fixed = (seg.duration / 0.1).ceil() as usize + 1;
-                let rel = (adaptive.energy - fine.energy).abs() / fine.energy;
-                let what = format!("{id} {} {} {}", mission.name(), landing.name(), seg.kind.name());
-                assert!(rel < 1e-4, "{what}: energy {rel:.2e} from the 0.01 s reference");
-                assert!((adaptive.distance - fine.distance).abs() <= 1e-4 * fine.distance.max(1.0), "{what}: distance");
-                assert_eq!(adaptive.flags, fine.flags, "{what}: flags");
-                assert!(adaptive.steps < fixed, "{what}: {} steps, more than the 0.1 s grid's {fixed}", adaptive.steps);
-                assert!(
-                    (adaptive.energy - fine.energy).abs() <= 10.0 * adaptive.energy_error + 1e-6 * fine.energy,
-                    "{what}: error {:.3e} J, estimated {:.3e} J",
-                    adaptive.energy - fine.energy,
-                    adaptive.energy_error
-                );
+                // The shipped sweeps' 1e-4 (pipelines/million.toml) and a tenth of it.
+                for relative in [1e-4, 1e-5] {
+                    let tol = Tolerance { relative, ..TOL };
+                    let adaptive = fly_segment_to_tolerance(&a, seg, Atmosphere::PaperConstant, tol);
+                    let fixed = (seg.duration / 0.1).ceil() as usize + 1;
+                    let rel = (adaptive.energy - fine.energy).abs() / fine.energy;
+                    let what =
+                        format!("{id} {} {} {} at {relative:e}", mission.name(), landing.name(), seg.kind.name());
+                    assert!(rel < 1e-4, "{what}: energy {rel:.2e} from the 0.01 s reference");
+                    assert!(
+                        (adaptive.distance - fine.distance).abs() <= 1e-4 * fine.distance.max(1.0),
+                        "{what}: distance"
+                    );
+                    assert_eq!(adaptive.flags, fine.flags, "{what}: flags");
+                    assert!(
+                        adaptive.steps < fixed,
+                        "{what}: {} steps, more than the 0.1 s grid's {fixed}",
+                        adaptive.steps
+                    );
+                    assert!(
+                        (adaptive.energy - fine.energy).abs() <= 10.0 * adaptive.energy_error + 1e-6 * fine.energy,
+                        "{what}: error {:.3e} J, estimated {:.3e} J",
+                        adaptive.energy - fine.energy,
+                        adaptive.energy_error
+                    );
+                }
             }
         }
     }

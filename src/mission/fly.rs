@@ -547,10 +547,11 @@ fn parabola(a: f64, m: f64, b: f64, s: f64) -> f64 {
 /// (adaptive Simpson, Lyness 1969): each panel [a, b] is split in two and the two halves'
 /// Simpson sums compared with the whole's; a panel is accepted when that difference / 15 is
 /// within its share of `relative` x the segment's energy, when Simpson's parabola predicts the
-/// quarter points' power within `relative` x the segment's peak power (so the peak is resolved
-/// as the energy is), and when no flag changes across it nor a rotor comes within 2 % of its
-/// thrust limit or motor rating, unless the panel is already `resolution` short. Energy and distance take the
-/// accepted panels' Richardson-corrected sums.
+/// quarter points' power within `relative` x the segment's peak power where the power comes near
+/// that peak and, elsewhere, within the energy share integrated over the panel, and when no flag
+/// changes across it nor a rotor comes within 2 % of its thrust limit or motor rating, unless
+/// the panel is already `resolution` short. Energy and distance take the accepted panels'
+/// Richardson-corrected sums.
 pub fn fly_segment_to_tolerance(
     aircraft: &Aircraft,
     plan: &SegmentPlan,
@@ -602,6 +603,7 @@ pub fn fly_segment_to_tolerance_keeping(
     struct Ctx<'e, F: Fn(f64) -> Point> {
         eval: &'e F,
         power_tol: f64,
+        peak: f64,
         resolution: f64,
     }
     /// Refines [a, b] (midpoint m, Simpson sums `whole`) to `eps`; pushes the points after a in
@@ -626,21 +628,29 @@ pub fn fly_segment_to_tolerance_keeping(
         let flags_change = five.iter().any(|p| p.flags != a.flags);
         let near_limit = five.iter().any(|p| p.limit_ratio > 0.98) && five.iter().any(|p| p.limit_ratio <= 1.0);
         let short = b.t - a.t <= 2.0 * c.resolution;
-        let accurate = diff.0.abs() <= 15.0 * eps && pointwise <= c.power_tol;
+        // The parabola's misfit at the quarter points, within the tolerance x the peak power
+        // where the power comes near the peak (so the peak is sampled as finely as it bends);
+        // elsewhere only its integral over the panel, a bound of Simpson's difference that no
+        // cancellation can hide, within the bound the difference has.
+        let highest = five.iter().map(|p| p.power).fold(f64::MIN, f64::max);
+        let below_peak = highest + 2.0 * pointwise < c.peak - c.power_tol;
+        let misfit_ok = pointwise <= c.power_tol || (below_peak && pointwise * (b.t - a.t) <= 15.0 * eps);
+        let accurate = diff.0.abs() <= 15.0 * eps && misfit_ok;
         if short || (accurate && !flags_change && !near_limit) {
             out.extend([l, m, r, b]);
             // Simpson's estimate assumes a smooth integrand. A short panel accepted because it
             // can no longer be split may hold a jump (a rotor that stops drops its profile power):
-            // there the parabola's misfit over the panel bounds the error instead.
-            let err =
-                if accurate { diff.0.abs() / 15.0 } else { (diff.0.abs() / 15.0).max(pointwise * (b.t - a.t) / 2.0) };
+            // there the parabola's misfit over the panel, / 2, bounds the error instead.
+            // Elsewhere the larger of Simpson's difference and the misfit's integral, / 15.
+            let misfit = pointwise * (b.t - a.t);
+            let err = diff.0.abs().max(misfit) / if accurate { 15.0 } else { 2.0 };
             return (left.0 + right.0 + diff.0 / 15.0, left.1 + right.1 + diff.1 / 15.0, err);
         }
         let one = panel(c, a, l, m, left, 0.5 * eps, out);
         let two = panel(c, m, r, b, right, 0.5 * eps, out);
         (one.0 + two.0, one.1 + two.1, one.2 + two.2)
     }
-    let ctx = Ctx { eval: &eval, power_tol, resolution: tol.resolution };
+    let ctx = Ctx { eval: &eval, power_tol, peak, resolution: tol.resolution };
     for k in 0..panels {
         let (a, m, b) = (grid[2 * k], grid[2 * k + 1], grid[2 * k + 2]);
         let (e, d, err) = panel(&ctx, a, m, b, simpson(&a, &m, &b), energy_tol / panels as f64, &mut points);

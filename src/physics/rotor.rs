@@ -249,8 +249,10 @@ pub fn solve_inflow(ct: f64, mu: f64, lambda_c: f64) -> f64 {
                 return x;
             }
             let next = x - fx / dfx;
-            // Quadratic convergence: after a step below 1e-9 of x the error is near 1e-18 of x.
-            if next >= x - 1e-9 * x.abs().max(1e-12) {
+            // Quadratic convergence from above: a step of d leaves an error of about
+            // F'' / (2 F') d^2, ~d^2 / (2 x) near hover, so after a step below 1e-6 of x the
+            // error is near 1e-12 of x.
+            if next >= x - 1e-6 * x.abs().max(1e-12) {
                 return next;
             }
             x = next.max(base);
