@@ -58,8 +58,13 @@ fn on_disk(dir: &Path) -> Vec<String> {
 
 /// A lazy scan of one kind's parts with the aircraft column from the folder name.
 fn scan(dir: &Path, manifests: &[Manifest], kind: &str) -> Result<Option<LazyFrame>, String> {
+    scan_groups(dir, &listed(manifests, kind))
+}
+
+/// A lazy scan of parts grouped by aircraft, with the aircraft column from the group's id.
+fn scan_groups(dir: &Path, groups: &[(String, Vec<String>)]) -> Result<Option<LazyFrame>, String> {
     let mut frames = Vec::new();
-    for (id, parts) in listed(manifests, kind) {
+    for (id, parts) in groups {
         let paths: Vec<PlRefPath> =
             parts.iter().map(|p| PlRefPath::new(dir.join(p).to_string_lossy().to_string())).collect();
         // The aircraft comes from the folder name, added here: no hive inference from paths.
@@ -68,7 +73,7 @@ fn scan(dir: &Path, manifests: &[Manifest], kind: &str) -> Result<Option<LazyFra
             ..Default::default()
         };
         let lf = LazyFrame::scan_parquet_files(paths.into_iter().collect(), args).map_err(err)?;
-        frames.push(lf.with_column(lit(id).alias("aircraft")));
+        frames.push(lf.with_column(lit(id.clone()).alias("aircraft")));
     }
     if frames.is_empty() {
         return Ok(None);
@@ -177,31 +182,116 @@ pub fn consolidate_kind(
     Ok(Some(df))
 }
 
-/// Checks the manifests against the files, consolidates and writes the aggregate outputs.
-pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
-    let manifests = verified(dir)?;
+/// Rows per row group of the consolidated tables: fixed, so that their bytes do not depend on
+/// how the run was chunked, sharded or threaded.
+const ROW_GROUP: usize = 131_072;
+
+/// Part files grouped by aircraft: (aircraft id, paths in name order).
+type Groups = Vec<(String, Vec<String>)>;
+
+/// The chunk number J of a part file `part-KofN-JJJJJ.parquet`.
+fn chunk_of(path: &str) -> Option<u64> {
+    path.rsplit('/').next()?.strip_suffix(".parquet")?.rsplit('-').next()?.parse().ok()
+}
+
+/// The parts of `kinds` by chunk number: chunk J of every shard holds the cases J x C .. (J + 1) x C
+/// of that shard's strided share, so together the cases J x C x N .. (J + 1) x C x N of the run,
+/// disjoint from every other chunk number's (`aggregate` checks it as it goes).
+fn generations(manifests: &[Manifest], kinds: &[&str]) -> Result<Vec<Vec<Groups>>, String> {
+    let mut by: std::collections::BTreeMap<u64, Vec<Groups>> = Default::default();
+    for (k, kind) in kinds.iter().enumerate() {
+        for (id, parts) in listed(manifests, kind) {
+            for p in parts {
+                let j = chunk_of(&p).ok_or_else(|| format!("{p}: not a part file's name (part-KofN-J.parquet)"))?;
+                let g = by.entry(j).or_insert_with(|| vec![Vec::new(); kinds.len()]);
+                match g[k].last_mut() {
+                    Some((last, v)) if *last == id => v.push(p),
+                    _ => g[k].push((id.clone(), vec![p])),
+                }
+            }
+        }
+    }
+    Ok(by.into_values().collect())
+}
+
+/// A Parquet file written a row group of `group` rows at a time (`ROW_GROUP`), whatever the
+/// sizes of the frames pushed.
+struct Sink<'m, W: std::io::Write> {
+    writer: Option<polars::io::parquet::write::BatchedWriter<W>>,
+    out: Option<W>,
+    manifest: &'m Manifest,
+    pending: Option<DataFrame>,
+    rows: usize,
+    group: usize,
+}
+
+impl<'m, W: std::io::Write> Sink<'m, W> {
+    fn new(out: W, manifest: &'m Manifest) -> Self {
+        Sink { writer: None, out: Some(out), manifest, pending: None, rows: 0, group: ROW_GROUP }
+    }
+
+    fn push(&mut self, df: DataFrame) -> Result<(), String> {
+        self.rows += df.height();
+        let mut all = match self.pending.take() {
+            Some(mut p) => {
+                p.vstack_mut(&df).map_err(err)?;
+                p
+            }
+            None => df,
+        };
+        while all.height() >= self.group {
+            let rest = all.slice(self.group as i64, all.height() - self.group);
+            self.write(all.slice(0, self.group))?;
+            all = rest;
+        }
+        self.pending = Some(all);
+        Ok(())
+    }
+
+    fn write(&mut self, mut df: DataFrame) -> Result<(), String> {
+        df.rechunk_mut_par();
+        if self.writer.is_none() {
+            let out = self.out.take().ok_or("aggregation: the writer is gone")?;
+            let meta = KeyValueMetadata::from_static(self.manifest.metadata(&units(&df)));
+            let w = ParquetWriter::new(out)
+                .with_compression(ParquetCompression::Zstd(None))
+                .with_key_value_metadata(Some(meta))
+                .batched(df.schema())
+                .map_err(err)?;
+            self.writer = Some(w);
+        }
+        self.writer.as_mut().map(|w| w.write_batch(&df)).transpose().map_err(err)?;
+        Ok(())
+    }
+
+    /// Writes what is pending and the footer; returns the rows written.
+    fn finish(mut self) -> Result<usize, String> {
+        if let Some(p) = self.pending.take().filter(|p| p.height() > 0 || self.writer.is_none()) {
+            self.write(p)?;
+        }
+        if let Some(w) = &self.writer {
+            w.finish().map_err(err)?;
+        }
+        Ok(self.rows)
+    }
+}
+
+/// The fleet rows of a set of cases: their summary rows with each segment's energy share (its
+/// energy over the mission's total) from their segment rows.
+fn fleet_rows(summary: &DataFrame, segments: Option<&DataFrame>) -> Result<DataFrame, String> {
     let keys = ["aircraft", "case", "case_index", "mission", "landing"];
     let order = SortMultipleOptions::default().with_maintain_order(true);
-    let summary = scan(dir, &manifests, "summary")?.ok_or("the run wrote no summary parts")?;
-    let mut summary =
-        aircraft_first(&summary.sort(["case_index", "mission", "landing"], order.clone()).collect().map_err(err)?)?;
-    let segments = scan(dir, &manifests, "segments")?;
-    let mut segments = match segments {
-        Some(s) => aircraft_first(
-            &s.sort(["case_index", "mission", "landing", "segment_index"], order.clone()).collect().map_err(err)?,
-        )?,
-        None => DataFrame::empty(),
-    };
-
-    // Energy share per segment: segment energy over the mission's total.
-    let mut shares: Vec<Expr> = Vec::new();
-    for k in SegmentKind::ALL {
-        shares.push(
-            col("energy_kwh").filter(col("segment").eq(lit(k.name()))).sum().alias(format!("{}_energy_kwh", k.name())),
-        );
-    }
     let mut fleet = summary.clone().lazy();
-    if segments.height() > 0 {
+    if let Some(segments) = segments {
+        let mut shares: Vec<Expr> = Vec::new();
+        for k in SegmentKind::ALL {
+            shares.push(
+                col("energy_kwh")
+                    .filter(col("segment").eq(lit(k.name())))
+                    .sum()
+                    .alias(format!("{}_energy_kwh", k.name())),
+            );
+        }
         let per = segments.clone().lazy().group_by(keys.iter().map(|k| col(*k)).collect::<Vec<_>>()).agg(shares);
         fleet = fleet.join(
             per,
@@ -219,13 +309,142 @@ pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
         fleet = fleet.with_columns(share_cols);
         fleet = fleet.drop(by_name(SegmentKind::ALL.iter().map(|k| format!("{}_energy_kwh", k.name())), true, false));
     }
-    let mut fleet = fleet.sort(["case_index", "mission", "landing"], order).collect().map_err(err)?;
+    fleet.sort(["case_index", "mission", "landing"], order).collect().map_err(err)
+}
 
-    let m = &manifests[0];
-    write(&mut summary, &dir.join("summary.parquet"), m)?;
-    if segments.height() > 0 {
-        write(&mut segments, &dir.join("segments.parquet"), m)?;
+/// One generation's parts of a kind, read, `aircraft` first, sorted by `by` (ties in part order).
+fn read_sorted(dir: &Path, groups: &[(String, Vec<String>)], by: &[&str]) -> Result<Option<DataFrame>, String> {
+    let Some(lf) = scan_groups(dir, groups)? else { return Ok(None) };
+    let order = SortMultipleOptions::default().with_maintain_order(true);
+    Ok(Some(aircraft_first(&lf.sort(by.to_vec(), order).collect().map_err(err)?)?))
+}
+
+/// The rows of the fleet table a person is shown (`report.html`, the terminal): every column up
+/// to `report::HTML_ROWS` rows, past it the columns of the grouped table and the failures.
+fn shown(dir: &Path) -> Result<DataFrame, String> {
+    let path = dir.join("fleet.parquet");
+    let rows = {
+        let file = std::fs::File::open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        ParquetReader::new(file).num_rows().map_err(|e| format!("{}: {e}", path.display()))?
+    };
+    if rows <= super::report::HTML_ROWS {
+        return super::report::read_fleet(dir);
     }
-    write(&mut fleet, &dir.join("fleet.parquet"), m)?;
-    Ok(Fleet { frame: fleet, manifests })
+    let columns =
+        ["aircraft", "case", "mission", "landing", "status", "reason", "range_km", "cruise_power_kw", "peak_power_kw"];
+    let args = ScanArgsParquet {
+        hive_options: HiveOptions { enabled: Some(false), ..Default::default() },
+        ..Default::default()
+    };
+    let lf = LazyFrame::scan_parquet(PlRefPath::new(path.to_string_lossy().to_string()), args).map_err(err)?;
+    lf.select(columns.iter().map(|c| col(*c)).collect::<Vec<_>>())
+        .collect()
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Checks the manifests against the files, consolidates and writes the aggregate outputs:
+/// `summary.parquet`, `segments.parquet` and `fleet.parquet`, streamed a chunk number at a time
+/// (at most the run's shards x one chunk of cases in memory, however many cases the run has).
+pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
+    let manifests = verified(dir)?;
+    let gens = generations(&manifests, &["summary", "segments"])?;
+    if gens.iter().all(|g| g[0].is_empty()) {
+        return Err("the run wrote no summary parts".into());
+    }
+    let with_segments = gens.iter().any(|g| !g[1].is_empty());
+    let m = &manifests[0];
+    let file = |name: &str| dir.join(name);
+    let stream = |summary: &mut std::io::BufWriter<std::fs::File>,
+                  segments: Option<&mut std::io::BufWriter<std::fs::File>>,
+                  fleet: &mut std::io::BufWriter<std::fs::File>|
+     -> Result<(), String> {
+        let mut sinks = (Sink::new(summary, m), segments.map(|s| Sink::new(s, m)), Sink::new(fleet, m));
+        let mut last: Option<i64> = None;
+        for g in &gens {
+            let Some(summary) = read_sorted(dir, &g[0], &["case_index", "mission", "landing"])? else { continue };
+            let segments = read_sorted(dir, &g[1], &["case_index", "mission", "landing", "segment_index"])?;
+            let index = summary.column("case_index").and_then(|c| c.cast(&DataType::Int64)).map_err(err)?;
+            let index = index.i64().map_err(err)?;
+            if let (Some(prev), Some(first)) = (last, index.first()) {
+                if first <= prev {
+                    return Err(format!(
+                        "{}: the part files' cases are not in chunk order (case index {first} after {prev})",
+                        dir.display()
+                    ));
+                }
+            }
+            last = index.last().or(last);
+            let fleet = fleet_rows(&summary, segments.as_ref().filter(|_| with_segments))?;
+            sinks.0.push(summary)?;
+            if let (Some(sink), Some(s)) = (sinks.1.as_mut(), segments) {
+                sink.push(s)?;
+            }
+            sinks.2.push(aircraft_first(&fleet)?)?;
+        }
+        sinks.0.finish()?;
+        if let Some(s) = sinks.1 {
+            s.finish()?;
+        }
+        sinks.2.finish()?;
+        Ok(())
+    };
+    let io = |e: String| std::io::Error::other(e);
+    let paths = (file("summary.parquet"), file("segments.parquet"), file("fleet.parquet"));
+    super::columns::write_atomically(&paths.0, |s| {
+        super::columns::write_atomically(&paths.2, |f| {
+            if with_segments {
+                super::columns::write_atomically(&paths.1, |g| stream(s, Some(g), f).map_err(io))
+            } else {
+                stream(s, None, f).map_err(io)
+            }
+        })
+    })
+    .map_err(|e| format!("{}: {e}", dir.display()))?;
+    Ok(Fleet { frame: shown(dir)?, manifests })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_part_names_its_chunk() {
+        assert_eq!(chunk_of("summary/aircraft=a/part-2of4-00017.parquet"), Some(17));
+        assert_eq!(chunk_of("summary/aircraft=a/part-1of1-00000.parquet"), Some(0));
+        assert_eq!(chunk_of("summary/aircraft=a/notes.txt"), None);
+    }
+
+    #[test]
+    fn a_sink_writes_row_groups_of_its_size_whatever_the_frames_pushed() {
+        let m = Manifest {
+            study: "mission".into(),
+            shard: 1,
+            shards: 1,
+            run: "t".into(),
+            version: "0".into(),
+            pipeline: "t.toml".into(),
+            pipeline_sha256: String::new(),
+            catalog_sha256: String::new(),
+            settings: String::new(),
+            cases: 0,
+            failed: 0,
+            parts: Vec::new(),
+        };
+        // 3 + 11 + 0 + 7 + 4 = 25 rows in groups of 10: 10, 10, 5, in order.
+        let mut bytes = Vec::new();
+        let mut sink = Sink { group: 10, ..Sink::new(&mut bytes, &m) };
+        let mut next = 0i64;
+        for n in [3, 11, 0, 7, 4] {
+            let v: Vec<i64> = (next..next + n).collect();
+            next += n;
+            sink.push(DataFrame::new(n as usize, vec![Column::new("case_index".into(), v)]).unwrap()).unwrap();
+        }
+        assert_eq!(sink.finish().unwrap(), 25);
+        let back = ParquetReader::new(std::io::Cursor::new(bytes.clone())).finish().unwrap();
+        let got: Vec<i64> = back.column("case_index").unwrap().i64().unwrap().into_no_null_iter().collect();
+        assert_eq!(got, (0..25).collect::<Vec<_>>());
+        let mut reader = ParquetReader::new(std::io::Cursor::new(bytes));
+        let groups: Vec<usize> = reader.get_metadata().unwrap().row_groups.iter().map(|g| g.num_rows()).collect();
+        assert_eq!(groups, vec![10, 10, 5]);
+    }
 }
