@@ -113,9 +113,9 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
     // The mission parameters cases fly with: the pipeline's, and each distinct swept set of
     // `mission.*` values (sampled: at most a thousand distinct sets, and the finest step's).
     let mut seen: BTreeSet<String> = BTreeSet::new();
-    let mut sets: Vec<Vec<(String, variants::Param)>> = Vec::new();
+    let mut sets: Vec<Vec<(variants::Name, variants::Param)>> = Vec::new();
     for c in &cases {
-        let m: Vec<(String, variants::Param)> =
+        let m: Vec<(variants::Name, variants::Param)> =
             c.params.iter().filter(|(p, _)| variants::is_mission(p)).cloned().collect();
         if seen.insert(format!("{m:?}")) {
             sets.push(m);
@@ -126,7 +126,7 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
     }
     // Past the sample, the case with the smallest step (the most steps) is flown in it too.
     let dt = |c: &&crate::pipeline::Case| {
-        c.params.iter().find(|(p, _)| p == "mission.dt_s").and_then(|(_, v)| v.as_num()).unwrap_or(plan.params.dt_s)
+        c.params.iter().find(|(p, _)| &**p == "mission.dt_s").and_then(|(_, v)| v.as_num()).unwrap_or(plan.params.dt_s)
     };
     if let Some(finest) = cases.iter().min_by(|a, b| dt(a).total_cmp(&dt(b))) {
         sets.push(finest.params.iter().filter(|(p, _)| variants::is_mission(p)).cloned().collect());

@@ -45,7 +45,7 @@ pub struct Case {
     /// Index into `Plan::aircraft`.
     pub aircraft: usize,
     /// Assignments, overrides first then the sweep's.
-    pub params: Vec<(String, Param)>,
+    pub params: Vec<(variants::Name, Param)>,
 }
 
 /// Cases per chunk, at least, of a run without per-step rows (`Plan::chunk_size`).
@@ -280,25 +280,24 @@ impl Plan {
             let mut matching: Vec<(&String, &BTreeMap<String, Param>)> =
                 spec.overrides.iter().filter(|(pat, _)| matches(pat, &entry.id)).collect();
             matching.sort_by_key(|(pat, _)| !is_glob(pat));
-            let overrides: Vec<(String, Param)> =
-                matching.into_iter().flat_map(|(_, m)| m.iter().map(|(p, v)| (p.clone(), v.clone()))).collect();
-            let mut combos: Vec<Vec<(String, Param)>> = blocks
+            let overrides: Vec<(variants::Name, Param)> =
+                matching.into_iter().flat_map(|(_, m)| m.iter().map(|(p, v)| (p.as_str().into(), v.clone()))).collect();
+            let matching: Vec<&variants::Combinations> = blocks
                 .iter()
                 .filter(|(filter, _)| filter.as_ref().is_none_or(|f| f.iter().any(|p| matches(p, &entry.id))))
-                .flat_map(|(_, c)| c.iter().cloned())
+                .map(|(_, c)| c)
                 .collect();
-            if combos.is_empty() {
-                combos.push(Vec::new());
-            }
+            let baseline = matching.iter().all(|c| c.is_empty()).then(Vec::new);
+            let combos = matching.into_iter().flat_map(|c| c.iter()).chain(baseline);
             let mut seen = std::collections::HashSet::new();
             for combo in combos {
-                let params: Vec<(String, Param)> = overrides.iter().cloned().chain(combo).collect();
+                let params: Vec<(variants::Name, Param)> = overrides.iter().cloned().chain(combo).collect();
                 for (p, v) in &params {
                     if checked.insert((a, p.clone(), matches!(v, Param::Text(_)))) {
                         self.check_path(entry, p, v)?;
                     }
-                    if !paths.contains(p) {
-                        paths.push(p.clone());
+                    if !paths.iter().any(|q| **q == **p) {
+                        paths.push(p.to_string());
                     }
                 }
                 let id = variants::case_id(&entry.id, &params);
@@ -310,7 +309,9 @@ impl Plan {
         paths.sort();
         self.param_text = paths
             .iter()
-            .map(|p| cases.iter().any(|c: &Case| c.params.iter().any(|(q, v)| q == p && matches!(v, Param::Text(_)))))
+            .map(|p| {
+                cases.iter().any(|c: &Case| c.params.iter().any(|(q, v)| **q == **p && matches!(v, Param::Text(_))))
+            })
             .collect();
         self.param_paths = paths;
         self.cases = cases;
@@ -398,7 +399,7 @@ impl Plan {
         self.param_paths
             .iter()
             .map(|p| {
-                if let Some((_, v)) = case.params.iter().rev().find(|(q, _)| q == p) {
+                if let Some((_, v)) = case.params.iter().rev().find(|(q, _)| **q == **p) {
                     Some(v.clone())
                 } else if variants::is_mission(p) {
                     variants::get_mission(&self.params, p)

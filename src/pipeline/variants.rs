@@ -7,6 +7,9 @@ use crate::mission::plan::MissionParams;
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
 
+/// A parameter's path, shared by every case that assigns it.
+pub type Name = std::sync::Arc<str>;
+
 /// One parameter value: a number, or a text for the few fields that take one
 /// (`rotors.*.tip_speed_mode`, `wing.incidence_deg = "level_cruise"`, `mission.non_vertical_pitch`).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -140,41 +143,68 @@ pub fn count(params: &[(String, Vec<Param>)], combine: Combine) -> Option<usize>
     }
 }
 
-/// The parameter combinations of one sweep block: a list of assignments.
-pub fn combinations(params: &[(String, Vec<Param>)], combine: Combine) -> Result<Vec<Vec<(String, Param)>>, String> {
-    if params.is_empty() {
-        return Ok(vec![Vec::new()]);
+/// The parameter combinations of one sweep block, made one at a time (`get`): a million cases
+/// are not held twice while the plan is built.
+#[derive(Debug, Clone)]
+pub struct Combinations {
+    /// One shared name per path: every case holds a pointer, not a copy.
+    names: Vec<Name>,
+    values: Vec<Vec<Param>>,
+    zip: bool,
+    len: usize,
+}
+
+impl Combinations {
+    pub fn len(&self) -> usize {
+        self.len
     }
-    match combine {
-        Combine::Zip => {
-            let n = params[0].1.len();
-            if let Some((name, v)) = params.iter().find(|(_, v)| v.len() != n) {
-                return Err(format!("zip needs equal lengths: {} has {}, {} has {n}", name, v.len(), params[0].0));
-            }
-            Ok((0..n).map(|i| params.iter().map(|(p, v)| (p.clone(), v[i].clone())).collect()).collect())
-        }
-        Combine::Cartesian => {
-            if count(params, combine).is_none_or(|n| n > MAX_CASES) {
-                return Err(format!("the product of the value lists passes {MAX_CASES} cases"));
-            }
-            let mut out: Vec<Vec<(String, Param)>> = vec![Vec::new()];
-            for (p, values) in params {
-                out = out
-                    .into_iter()
-                    .flat_map(|prefix| {
-                        values.iter().map(move |x| [prefix.clone(), vec![(p.clone(), x.clone())]].concat())
-                    })
-                    .collect();
-            }
-            Ok(out)
-        }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
     }
+
+    /// The i-th assignment list: zip takes the i-th value of every path; cartesian counts in
+    /// mixed radix, the last path fastest.
+    pub fn get(&self, i: usize) -> Vec<(Name, Param)> {
+        let mut rest = i;
+        let mut picks = vec![0; self.values.len()];
+        for (k, v) in self.values.iter().enumerate().rev() {
+            if self.zip {
+                picks[k] = i;
+            } else {
+                picks[k] = rest % v.len();
+                rest /= v.len();
+            }
+        }
+        self.names.iter().zip(&self.values).zip(picks).map(|((n, v), k)| (n.clone(), v[k].clone())).collect()
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = Vec<(Name, Param)>> + '_ {
+        (0..self.len).map(|i| self.get(i))
+    }
+}
+
+/// The parameter combinations of one sweep block (at most `MAX_CASES`; zip needs equal lengths).
+pub fn combinations(params: &[(String, Vec<Param>)], combine: Combine) -> Result<Combinations, String> {
+    let names: Vec<Name> = params.iter().map(|(p, _)| Name::from(p.as_str())).collect();
+    let values: Vec<Vec<Param>> = params.iter().map(|(_, v)| v.clone()).collect();
+    let zip = combine == Combine::Zip;
+    if zip {
+        let n = params.first().map_or(0, |p| p.1.len());
+        if let Some((name, v)) = params.iter().find(|(_, v)| v.len() != n) {
+            return Err(format!("zip needs equal lengths: {} has {}, {} has {n}", name, v.len(), params[0].0));
+        }
+    } else if count(params, combine).is_none_or(|n| n > MAX_CASES) {
+        return Err(format!("the product of the value lists passes {MAX_CASES} cases"));
+    }
+    let len = count(params, combine).unwrap_or(0);
+    Ok(Combinations { names, values, zip, len })
 }
 
 /// A stable case id: the first 12 hex digits of SHA-256 over the aircraft id and its parameter
 /// assignments sorted by path (values in Rust's shortest round-trip form).
-pub fn case_id(aircraft: &str, params: &[(String, Param)]) -> String {
-    let mut sorted: Vec<&(String, Param)> = params.iter().collect();
+pub fn case_id(aircraft: &str, params: &[(Name, Param)]) -> String {
+    let mut sorted: Vec<&(Name, Param)> = params.iter().collect();
     sorted.sort_by(|a, b| a.0.cmp(&b.0));
     let mut h = Sha256::new();
     h.update(aircraft.as_bytes());
@@ -359,10 +389,13 @@ mod tests {
         let p = vec![("a".to_string(), nums(&[1.0, 2.0])), ("b".to_string(), nums(&[10.0, 20.0, 30.0]))];
         let c = combinations(&p, Combine::Cartesian).unwrap();
         assert_eq!(c.len(), 6);
-        assert_eq!(c[1], vec![("a".into(), n(1.0)), ("b".into(), n(20.0))]);
+        assert_eq!(c.get(1), vec![("a".into(), n(1.0)), ("b".into(), n(20.0))]);
+        assert_eq!(c.get(5), vec![("a".into(), n(2.0)), ("b".into(), n(30.0))]);
+        assert_eq!(combinations(&[], Combine::Cartesian).unwrap().iter().collect::<Vec<_>>(), vec![vec![]]);
         assert!(combinations(&p, Combine::Zip).is_err());
         let z = combinations(&p[..1], Combine::Zip).unwrap();
         assert_eq!(z.len(), 2);
+        assert_eq!(z.get(1), vec![("a".into(), n(2.0))]);
     }
 
     #[test]
