@@ -9,9 +9,9 @@ use crate::mission::plan::SegmentKind;
 use polars::prelude::*;
 use std::path::Path;
 
-/// The fleet table of a run.
+/// What a person is shown of a run's fleet table (gathered as it was written).
 pub struct Fleet {
-    pub frame: DataFrame,
+    pub shown: super::table::Shown,
     pub manifests: Vec<Manifest>,
 }
 
@@ -184,7 +184,7 @@ pub fn consolidate_kind(
 
 /// Rows per row group of the consolidated tables: fixed, so that their bytes do not depend on
 /// how the run was chunked, sharded or threaded.
-const ROW_GROUP: usize = 131_072;
+const ROW_GROUP: usize = 32_768;
 
 /// Part files grouped by aircraft: (aircraft id, paths in name order).
 type Groups = Vec<(String, Vec<String>)>;
@@ -319,29 +319,6 @@ fn read_sorted(dir: &Path, groups: &[(String, Vec<String>)], by: &[&str]) -> Res
     Ok(Some(aircraft_first(&lf.sort(by.to_vec(), order).collect().map_err(err)?)?))
 }
 
-/// The rows of the fleet table a person is shown (`report.html`, the terminal): every column up
-/// to `report::HTML_ROWS` rows, past it the columns of the grouped table and the failures.
-fn shown(dir: &Path) -> Result<DataFrame, String> {
-    let path = dir.join("fleet.parquet");
-    let rows = {
-        let file = std::fs::File::open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        ParquetReader::new(file).num_rows().map_err(|e| format!("{}: {e}", path.display()))?
-    };
-    if rows <= super::report::HTML_ROWS {
-        return super::report::read_fleet(dir);
-    }
-    let columns =
-        ["aircraft", "case", "mission", "landing", "status", "reason", "range_km", "cruise_power_kw", "peak_power_kw"];
-    let args = ScanArgsParquet {
-        hive_options: HiveOptions { enabled: Some(false), ..Default::default() },
-        ..Default::default()
-    };
-    let lf = LazyFrame::scan_parquet(PlRefPath::new(path.to_string_lossy().to_string()), args).map_err(err)?;
-    lf.select(columns.iter().map(|c| col(*c)).collect::<Vec<_>>())
-        .collect()
-        .map_err(|e| format!("{}: {e}", path.display()))
-}
-
 /// Checks the manifests against the files, consolidates and writes the aggregate outputs:
 /// `summary.parquet`, `segments.parquet` and `fleet.parquet`, streamed a chunk number at a time
 /// (at most the run's shards x one chunk of cases in memory, however many cases the run has).
@@ -353,10 +330,11 @@ pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
     }
     let with_segments = gens.iter().any(|g| !g[1].is_empty());
     let m = &manifests[0];
+    let mut shown = super::table::Shown::default();
     let file = |name: &str| dir.join(name);
-    let stream = |summary: &mut std::io::BufWriter<std::fs::File>,
-                  segments: Option<&mut std::io::BufWriter<std::fs::File>>,
-                  fleet: &mut std::io::BufWriter<std::fs::File>|
+    let mut stream = |summary: &mut std::io::BufWriter<std::fs::File>,
+                      segments: Option<&mut std::io::BufWriter<std::fs::File>>,
+                      fleet: &mut std::io::BufWriter<std::fs::File>|
      -> Result<(), String> {
         let mut sinks = (Sink::new(summary, m), segments.map(|s| Sink::new(s, m)), Sink::new(fleet, m));
         let mut last: Option<i64> = None;
@@ -379,7 +357,9 @@ pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
             if let (Some(sink), Some(s)) = (sinks.1.as_mut(), segments) {
                 sink.push(s)?;
             }
-            sinks.2.push(aircraft_first(&fleet)?)?;
+            let fleet = aircraft_first(&fleet)?;
+            shown.add(&fleet)?;
+            sinks.2.push(fleet)?;
         }
         sinks.0.finish()?;
         if let Some(s) = sinks.1 {
@@ -400,7 +380,7 @@ pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
         })
     })
     .map_err(|e| format!("{}: {e}", dir.display()))?;
-    Ok(Fleet { frame: shown(dir)?, manifests })
+    Ok(Fleet { shown, manifests })
 }
 
 #[cfg(test)]

@@ -297,7 +297,8 @@ pub fn run(
     let kept = new_dir.join(super::report::COMPARISON);
     super::columns::write_atomically(&kept, |f| std::io::Write::write_all(f, s.as_bytes()))
         .map_err(|e| format!("{}: {e}", kept.display()))?;
-    super::report::write(new_dir, &super::report::read_fleet(new_dir)?, Some(&s))?;
+    let shown = super::table::Shown::of(&super::report::read_fleet(new_dir)?)?;
+    super::report::write(new_dir, &shown, Some(&s))?;
     let _ = writeln!(s, "wrote {} and {}", out.display(), new_dir.join("report.html").display());
     Ok(Report { text: s, alert: !regressions.is_empty() || over > 0 })
 }

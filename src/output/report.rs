@@ -4,6 +4,7 @@
 //! comparison. No script, no network: styles inline, images inline.
 
 use super::manifest::{read_complete, Manifest};
+use super::table::Shown;
 use base64::Engine as _;
 use polars::prelude::*;
 use std::fmt::Write as _;
@@ -50,7 +51,7 @@ fn cell(c: &Column, i: usize) -> String {
 }
 
 /// The page for a finished mission run's folder, with an optional comparison section (text).
-pub fn render(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result<String, String> {
+pub fn render(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<String, String> {
     let manifests = read_complete(dir)?;
     let m: &Manifest = &manifests[0];
     let mut h = String::new();
@@ -66,14 +67,14 @@ pub fn render(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result
     );
     let cases: usize = manifests.iter().map(|m| m.cases).sum();
     let failed: usize = manifests.iter().map(|m| m.failed).sum();
-    let _ = writeln!(h, "<p>{cases} cases, {failed} failed, {} fleet rows.</p>", fleet.height());
+    let _ = writeln!(h, "<p>{cases} cases, {failed} failed, {} fleet rows.</p>", shown.rows);
     if let Some(c) = comparison {
         let _ = writeln!(h, "<h2 id=\"comparison\">Compared with the previous run</h2>\n<pre>{}</pre>", escape(c));
     }
     // The fleet table.
     let _ = writeln!(h, "<h2>Fleet</h2>");
-    let status = fleet.column("status").ok().and_then(|c| c.str().ok().cloned());
-    if fleet.height() <= HTML_ROWS {
+    if let Some(fleet) = &shown.full {
+        let status = fleet.column("status").ok().and_then(|c| c.str().ok().cloned());
         let cols: Vec<(&Column, &str, bool)> = SHOWN
             .iter()
             .filter_map(|(n, head)| {
@@ -95,26 +96,21 @@ pub fn render(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result
         }
         let _ = writeln!(h, "</table>");
     } else {
-        let text = super::table::render(fleet)?;
+        let text = super::table::render(shown);
         let _ = writeln!(
             h,
             "<p>{} rows: grouped by aircraft, mission and landing; every row is in <code>fleet.parquet</code>.</p>\n<pre id=\"fleet\">{}</pre>",
-            fleet.height(),
+            shown.rows,
             escape(&text)
         );
     }
     // Failures, with their reasons.
-    if let (Some(st), Ok(reason), Ok(a), Ok(c)) =
-        (&status, fleet.column("reason"), fleet.column("aircraft"), fleet.column("case"))
-    {
-        let rows: Vec<usize> = (0..fleet.height()).filter(|&i| st.get(i) == Some("failed")).collect();
-        if !rows.is_empty() {
-            let _ = writeln!(h, "<h2>Failures ({})</h2>\n<ul>", rows.len());
-            for &i in rows.iter().take(100) {
-                let _ = writeln!(h, "<li><code>{}</code> {}: {}</li>", cell(a, i), cell(c, i), cell(reason, i));
-            }
-            let _ = writeln!(h, "</ul>");
+    if shown.failed > 0 {
+        let _ = writeln!(h, "<h2>Failures ({})</h2>\n<ul>", shown.failed);
+        for [aircraft, case, reason] in &shown.failures {
+            let _ = writeln!(h, "<li><code>{}</code> {}: {}</li>", escape(aircraft), escape(case), escape(reason));
         }
+        let _ = writeln!(h, "</ul>");
     }
     // The charts, inline.
     let mut pngs: Vec<std::path::PathBuf> = std::fs::read_dir(dir.join("plots"))
@@ -159,12 +155,12 @@ pub fn render(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result
 
 /// Writes `dir/report.html` atomically.
 /// Without a comparison given, the one `evtol compare` left in `compare.txt` is kept.
-pub fn write(dir: &Path, fleet: &DataFrame, comparison: Option<&str>) -> Result<(), String> {
+pub fn write(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<(), String> {
     let kept = match comparison {
         Some(_) => None,
         None => std::fs::read_to_string(dir.join(COMPARISON)).ok(),
     };
-    let page = render(dir, fleet, comparison.or(kept.as_deref()))?;
+    let page = render(dir, shown, comparison.or(kept.as_deref()))?;
     let path = dir.join("report.html");
     super::columns::write_atomically(&path, |f| std::io::Write::write_all(f, page.as_bytes()))
         .map_err(|e| format!("{}: {e}", path.display()))

@@ -11,9 +11,10 @@ use std::collections::BTreeSet;
 /// aggregation (a summaries-only `fleet-sweep` peaks at 72 MB).
 pub const BASE_BYTES: u64 = 80 << 20;
 /// One case of a plan (its id, index and parameter list), before its parameters.
-pub const CASE_BYTES: u64 = 160;
-/// One parameter assignment of a case (path string and value) and its value column.
-pub const PARAM_BYTES: u64 = 150;
+pub const CASE_BYTES: u64 = 128;
+/// One parameter assignment of a case: a pointer to the shared path and the value (the
+/// million's plan of 10^6 cases x 4 parameters peaks at 308 MB with the base: ~290 B a case).
+pub const PARAM_BYTES: u64 = 56;
 /// One kept time step of a trace: 16 floats and the flags.
 const STEP_BYTES: u64 = 16 * 8 + 4;
 /// One kept time step of one rotor group: 9 floats.
@@ -25,10 +26,15 @@ const PACK_STEP_BYTES: u64 = 2 * 40;
 const TRACE_ROW_BYTES: u64 = 2 * (48 + 22 * 4 + 8 + 64);
 /// One written rotor row (per step and group).
 const ROTOR_ROW_BYTES: u64 = 2 * (48 + 15 * 4 + 8 + 64);
-/// One written mission row in the consolidation: its summary row, five segment rows, its fleet
-/// row, and polars' copies while it sorts, joins and pivots them (`pipelines/million.toml`:
-/// 4.17 GB peak for 10^6 rows, of which the cases 0.73 GB).
+/// One mission row of a chunk in the consolidation, which streams a chunk number at a time: its
+/// summary row, five segment rows, its fleet row, and polars' copies while it sorts and joins.
 const AGGREGATE_ROW_BYTES: u64 = 3600;
+/// The consolidation's fixed part: a row group of each of the three tables pending and one
+/// being encoded, and polars' buffers (`evtol aggregate` of the million's 10^6 rows peaks at
+/// 152 MB, ~60 MB of it the program's base).
+const CONSOLIDATION_BYTES: u64 = 96 << 20;
+/// One fleet row in what a person is shown (`table::Shown`): its range, kept for the median.
+const SHOWN_ROW_BYTES: u64 = 16;
 /// A flown mission's results without traces (segments, totals, reason).
 const MISSION_BYTES: u64 = 4 << 10;
 
@@ -179,8 +185,11 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
     // A whole run consolidates what it wrote (a shard leaves that to `evtol aggregate`).
     if shard.is_none() {
         let landings = aircraft.iter().map(|(l, _, _)| l.len() as u64).max().unwrap_or(1);
-        let rows = need.cases.saturating_mul(plan.missions.len() as u64 * landings);
-        need.aggregation = rows.saturating_mul(AGGREGATE_ROW_BYTES);
+        let per_case = plan.missions.len() as u64 * landings;
+        let rows = need.cases.saturating_mul(per_case);
+        need.aggregation = CONSOLIDATION_BYTES
+            + chunk.saturating_mul(per_case).saturating_mul(AGGREGATE_ROW_BYTES)
+            + rows.saturating_mul(SHOWN_ROW_BYTES);
     }
     need
 }

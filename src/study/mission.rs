@@ -55,7 +55,8 @@ impl Study for Missions {
         if plan.outputs.plots {
             crate::output::figures::mission_figures(&dir.join("plots"), kept)?;
             // The report again, now with the charts.
-            crate::output::report::write(dir, &crate::output::report::read_fleet(dir)?, None)?;
+            let shown = crate::output::table::Shown::of(&crate::output::report::read_fleet(dir)?)?;
+            crate::output::report::write(dir, &shown, None)?;
         }
         Ok(None)
     }
@@ -85,6 +86,6 @@ pub fn failure(r: &CaseResult) -> Option<String> {
 /// The consolidated tables, `report.html`, and the fleet table for the terminal.
 pub fn consolidate(dir: &Path) -> Result<String, String> {
     let fleet = crate::output::aggregate::aggregate(dir)?;
-    crate::output::report::write(dir, &fleet.frame, None)?;
-    crate::output::table::render(&fleet.frame)
+    crate::output::report::write(dir, &fleet.shown, None)?;
+    Ok(crate::output::table::render(&fleet.shown))
 }
