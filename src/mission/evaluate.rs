@@ -390,6 +390,12 @@ pub fn evaluate(
     (main, reserve)
 }
 
+/// Whether every value is finite: a fold without an early exit, which the compiler vectorizes
+/// (the check reads every trace value of every mission).
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
+}
+
 /// The first quantity of a mission result that is not a finite number, named.
 pub fn first_non_finite(r: &MissionResult) -> Option<String> {
     let totals = [
@@ -426,7 +432,7 @@ pub fn first_non_finite(r: &MissionResult) -> Option<String> {
             ("imbalance", &t.imbalance),
         ];
         let bad = scalars.iter().find(|(_, v)| !v.is_finite()).map(|(n, _)| *n).or_else(|| {
-            steps.iter().find(|(_, v)| v.iter().any(|x| !x.is_finite())).map(|(n, _)| *n).or_else(|| {
+            steps.iter().find(|(_, v)| !all_finite(v)).map(|(n, _)| *n).or_else(|| {
                 t.groups
                     .iter()
                     .any(|g| {
@@ -442,7 +448,7 @@ pub fn first_non_finite(r: &MissionResult) -> Option<String> {
                             &g.tip_speed,
                         ]
                         .iter()
-                        .any(|v| v.iter().any(|x| !x.is_finite()))
+                        .any(|v| !all_finite(v))
                     })
                     .then_some("rotor thrust or power")
             })

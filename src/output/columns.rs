@@ -10,7 +10,7 @@ use arrow::record_batch::RecordBatch;
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::file::metadata::KeyValue;
-use parquet::file::properties::WriterProperties;
+use parquet::file::properties::{EnabledStatistics, WriterProperties};
 use parquet::schema::types::ColumnPath;
 use std::collections::HashMap;
 use std::path::Path;
@@ -156,6 +156,10 @@ impl Columns {
                 // Per-step keys (category columns) run in long stretches: plain + zstd packs them
                 // nearly free, where a Parquet dictionary would hash every row.
                 DataType::Utf8 => b = b.set_column_dictionary_enabled(path, true),
+                // Per-step keys hold every segment, mission and landing, and cases spread over
+                // the id space, in every part: statistics could prune nothing, and computing
+                // them compares every row's text (15 % of a traced part's encoding, measured).
+                DataType::Dictionary(_, _) => b = b.set_column_statistics_enabled(path, EnabledStatistics::None),
                 DataType::Float64 | DataType::Float32 => b = b.set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT),
                 _ => {}
             }
