@@ -240,7 +240,10 @@ fn a_text_parameter_sweeps_the_rotor_speed_law() {
             .iter()
             .find(|c| {
                 plan.aircraft[c.aircraft].id == id
-                    && c.params.iter().any(|(_, v)| matches!(v, evtol_mission::pipeline::Param::Text(t) if t == mode))
+                    && plan
+                        .assignments(c)
+                        .iter()
+                        .any(|(_, v)| matches!(v, evtol_mission::pipeline::Param::Text(t) if t == mode))
             })
             .unwrap();
         match plan.evaluate_case(case).outcome {

@@ -178,8 +178,11 @@ impl Builder<'_> {
             );
         // The preset's citation where the run names one and the case does not sweep the rule.
         let label = |r: &CaseResult, m: &MissionResult| {
-            let swept =
-                r.case.params.iter().any(|(p, _)| p.starts_with("reserve.") || p.starts_with("mission.reserve_rule."));
+            let swept = self
+                .plan
+                .assignments(&r.case)
+                .iter()
+                .any(|(p, _)| p.starts_with("reserve.") || p.starts_with("mission.reserve_rule."));
             match (&self.plan.reserve_label, swept) {
                 (Some(l), false) => l.clone(),
                 _ => m.reserve_rule.clone(),

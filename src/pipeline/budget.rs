@@ -10,11 +10,10 @@ use std::collections::BTreeSet;
 /// Resident size of the program before any case: binary, allocator arenas, thread stacks, the
 /// aggregation (a summaries-only `fleet-sweep` peaks at 72 MB).
 pub const BASE_BYTES: u64 = 80 << 20;
-/// One case of a plan (its id, index and parameter list), before its parameters.
+/// One case of a plan: its index, id, aircraft and a reference to its sweep combination (its
+/// values are made when it is flown), and the set of ids that finds duplicates while the plan
+/// is built (the million's plan of 10^6 cases peaks at 124 MB with the base: ~112 B a case).
 pub const CASE_BYTES: u64 = 128;
-/// One parameter assignment of a case: a pointer to the shared path and the value (the
-/// million's plan of 10^6 cases x 4 parameters peaks at 308 MB with the base: ~290 B a case).
-pub const PARAM_BYTES: u64 = 56;
 /// One kept time step of a trace: 16 floats and the flags.
 const STEP_BYTES: u64 = 16 * 8 + 4;
 /// One kept time step of one rotor group: 9 floats.
@@ -82,9 +81,9 @@ pub fn gb(bytes: u64) -> String {
     format!("{:.2} GB", bytes as f64 / 1e9)
 }
 
-/// Bytes a plan of `cases` cases with `params` assignments each holds.
-pub fn plan_bytes(cases: u64, params: u64) -> u64 {
-    cases.saturating_mul(CASE_BYTES + params * PARAM_BYTES)
+/// Bytes a plan of `cases` cases holds.
+pub fn plan_bytes(cases: u64) -> u64 {
+    cases.saturating_mul(CASE_BYTES)
 }
 
 /// Time steps one aircraft flies in a case: every segment but cruise at `dt_s`, cruise as one
@@ -108,7 +107,7 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
     let cases = plan.shard(k, n);
     let mut need = Need {
         base: BASE_BYTES,
-        plan: plan_bytes(plan.cases.len() as u64, plan.param_paths.len() as u64),
+        plan: plan_bytes(plan.cases.len() as u64),
         cases: cases.len() as u64,
         ..Need::default()
     };
@@ -122,7 +121,7 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
     let mut sets: Vec<Vec<(variants::Name, variants::Param)>> = Vec::new();
     for c in &cases {
         let m: Vec<(variants::Name, variants::Param)> =
-            c.params.iter().filter(|(p, _)| variants::is_mission(p)).cloned().collect();
+            plan.assignments(c).into_iter().filter(|(p, _)| variants::is_mission(p)).collect();
         if seen.insert(format!("{m:?}")) {
             sets.push(m);
         }
@@ -132,10 +131,14 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
     }
     // Past the sample, the case with the smallest step (the most steps) is flown in it too.
     let dt = |c: &&crate::pipeline::Case| {
-        c.params.iter().find(|(p, _)| &**p == "mission.dt_s").and_then(|(_, v)| v.as_num()).unwrap_or(plan.params.dt_s)
+        plan.assignments(c)
+            .iter()
+            .find(|(p, _)| &**p == "mission.dt_s")
+            .and_then(|(_, v)| v.as_num())
+            .unwrap_or(plan.params.dt_s)
     };
     if let Some(finest) = cases.iter().min_by(|a, b| dt(a).total_cmp(&dt(b))) {
-        sets.push(finest.params.iter().filter(|(p, _)| variants::is_mission(p)).cloned().collect());
+        sets.push(plan.assignments(finest).into_iter().filter(|(p, _)| variants::is_mission(p)).collect());
     }
     // Per aircraft of the run: its landings and rotor groups, from its file.
     // A pack keeps every step while its case is flown, traces or not.
@@ -243,9 +246,8 @@ mod tests {
     }
 
     #[test]
-    fn the_plan_grows_with_cases_and_parameters() {
-        assert_eq!(plan_bytes(10, 0), 10 * CASE_BYTES);
-        assert_eq!(plan_bytes(10, 2), 10 * (CASE_BYTES + 2 * PARAM_BYTES));
-        assert_eq!(plan_bytes(u64::MAX, 3), u64::MAX, "saturates");
+    fn the_plan_grows_with_cases_alone() {
+        assert_eq!(plan_bytes(10), 10 * CASE_BYTES);
+        assert_eq!(plan_bytes(u64::MAX), u64::MAX, "saturates");
     }
 }

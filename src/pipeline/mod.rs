@@ -44,8 +44,10 @@ pub struct Case {
     pub id: String,
     /// Index into `Plan::aircraft`.
     pub aircraft: usize,
-    /// Assignments, overrides first then the sweep's.
-    pub params: Vec<(variants::Name, Param)>,
+    /// Its sweep combination, (block, position in the block), or None for the baseline alone;
+    /// `Plan::assignments` gives the values. A case holds no values of its own, so a million
+    /// cases hold ~90 MB.
+    pub combo: Option<(u32, u32)>,
 }
 
 /// Cases per chunk, at least, of a run without per-step rows (`Plan::chunk_size`).
@@ -70,6 +72,10 @@ pub struct Plan {
     pub tilt: TiltSpec,
     pub optimal: OptimalSpec,
     pub cases: Vec<Case>,
+    /// Per aircraft, its overrides (globs first, then its exact id).
+    pub overrides: Vec<Vec<(variants::Name, Param)>>,
+    /// The sweep blocks: the aircraft they apply to (None: all) and their combinations.
+    pub blocks: Vec<(Option<Vec<String>>, variants::Combinations)>,
     /// Every parameter path any case sets, sorted: the `p_*` columns of the outputs.
     pub param_paths: Vec<String>,
     /// One per `param_paths`: whether any case sets it as text (a text `p_` column).
@@ -203,6 +209,8 @@ impl Plan {
             tilt: spec.tilt.clone(),
             optimal: spec.optimal.clone(),
             cases: Vec::new(),
+            overrides: Vec::new(),
+            blocks: Vec::new(),
             param_paths: Vec::new(),
             param_text: Vec::new(),
             reserve_label,
@@ -224,25 +232,22 @@ impl Plan {
         }
         // Count every block for every aircraft it applies to before any case is made.
         let mut total: usize = 0;
-        let mut widest = 0;
         for entry in &self.aircraft {
             let mut n: usize = 0;
             for (s, params) in spec.sweep.iter().zip(&values) {
                 if s.aircraft.as_ref().is_none_or(|f| f.iter().any(|p| matches(p, &entry.id))) {
                     n = n.saturating_add(variants::count(params, s.mode).unwrap_or(usize::MAX));
-                    widest = widest.max(params.len());
                 }
             }
             total = total.saturating_add(n.max(1));
         }
-        let overrides = spec.overrides.values().map(|m| m.len()).sum::<usize>();
         if total > variants::MAX_CASES {
             return Err((
                 "sweep".into(),
                 format!("{total} cases over all blocks and aircraft; at most {}", variants::MAX_CASES),
             ));
         }
-        let bytes = budget::plan_bytes(total as u64, (widest + overrides) as u64) + budget::BASE_BYTES;
+        let bytes = budget::plan_bytes(total as u64) + budget::BASE_BYTES;
         if bytes > memory {
             return Err((
                 "sweep".into(),
@@ -274,7 +279,9 @@ impl Plan {
         }
         let mut paths: Vec<String> = Vec::new();
         let mut checked = std::collections::HashSet::new();
+        let mut text = std::collections::BTreeSet::new();
         let mut cases = Vec::new();
+        let mut all_overrides = Vec::new();
         for (a, entry) in self.aircraft.iter().enumerate() {
             // Globs first, then exact ids: the more specific assignment is applied last and wins.
             let mut matching: Vec<(&String, &BTreeMap<String, Param>)> =
@@ -282,19 +289,31 @@ impl Plan {
             matching.sort_by_key(|(pat, _)| !is_glob(pat));
             let overrides: Vec<(variants::Name, Param)> =
                 matching.into_iter().flat_map(|(_, m)| m.iter().map(|(p, v)| (p.as_str().into(), v.clone()))).collect();
-            let matching: Vec<&variants::Combinations> = blocks
-                .iter()
-                .filter(|(filter, _)| filter.as_ref().is_none_or(|f| f.iter().any(|p| matches(p, &entry.id))))
-                .map(|(_, c)| c)
+            let applies: Vec<usize> = (0..blocks.len())
+                .filter(|&b| {
+                    let filter: &Option<Vec<String>> = &blocks[b].0;
+                    filter.as_ref().is_none_or(|f| f.iter().any(|p| matches(p, &entry.id)))
+                })
                 .collect();
-            let baseline = matching.iter().all(|c| c.is_empty()).then(Vec::new);
-            let combos = matching.into_iter().flat_map(|c| c.iter()).chain(baseline);
+            let baseline = applies.iter().all(|&b| blocks[b].1.is_empty()).then_some(None);
+            let combos = applies
+                .iter()
+                .flat_map(|&b| (0..blocks[b].1.len()).map(move |k| Some((b as u32, k as u32))))
+                .chain(baseline);
             let mut seen = std::collections::HashSet::new();
             for combo in combos {
-                let params: Vec<(variants::Name, Param)> = overrides.iter().cloned().chain(combo).collect();
+                let params: Vec<(variants::Name, Param)> = overrides
+                    .iter()
+                    .cloned()
+                    .chain(combo.map(|(b, k)| blocks[b as usize].1.get(k as usize)).unwrap_or_default())
+                    .collect();
                 for (p, v) in &params {
-                    if checked.insert((a, p.clone(), matches!(v, Param::Text(_)))) {
+                    let is_text = matches!(v, Param::Text(_));
+                    if checked.insert((a, p.clone(), is_text)) {
                         self.check_path(entry, p, v)?;
+                        if is_text {
+                            text.insert(p.to_string());
+                        }
                     }
                     if !paths.iter().any(|q| **q == **p) {
                         paths.push(p.to_string());
@@ -302,20 +321,27 @@ impl Plan {
                 }
                 let id = variants::case_id(&entry.id, &params);
                 if seen.insert(id.clone()) {
-                    cases.push(Case { index: cases.len(), id, aircraft: a, params });
+                    cases.push(Case { index: cases.len(), id, aircraft: a, combo });
                 }
             }
+            all_overrides.push(overrides);
         }
         paths.sort();
-        self.param_text = paths
-            .iter()
-            .map(|p| {
-                cases.iter().any(|c: &Case| c.params.iter().any(|(q, v)| **q == **p && matches!(v, Param::Text(_))))
-            })
-            .collect();
+        self.param_text = paths.iter().map(|p| text.contains(p)).collect();
         self.param_paths = paths;
         self.cases = cases;
+        self.overrides = all_overrides;
+        self.blocks = blocks;
         Ok(())
+    }
+
+    /// A case's assignments: its aircraft's overrides, then its sweep combination's values.
+    pub fn assignments(&self, case: &Case) -> Vec<(variants::Name, Param)> {
+        let mut v = self.overrides.get(case.aircraft).cloned().unwrap_or_default();
+        if let Some((b, k)) = case.combo {
+            v.extend(self.blocks[b as usize].1.get(k as usize));
+        }
+        v
     }
 
     /// A parameter path must name a field that exists (for the aircraft it is applied to).
@@ -371,7 +397,7 @@ impl Plan {
         let entry = &self.aircraft[case.aircraft];
         let mut table = entry.table.clone().map_err(|e| e.to_string())?;
         let mut params = self.params;
-        for (p, v) in &case.params {
+        for (p, v) in &self.assignments(case) {
             if variants::is_mission(p) {
                 params = variants::set_mission(&params, p, v)
                     .map_err(|r| format!("{}: {p} = {v}: {r}", self.path.display()))?;
@@ -396,10 +422,11 @@ impl Plan {
     /// The value of every parameter column for a case.
     pub fn param_values(&self, case: &Case) -> Vec<Option<Param>> {
         let entry = &self.aircraft[case.aircraft];
+        let assigned = self.assignments(case);
         self.param_paths
             .iter()
             .map(|p| {
-                if let Some((_, v)) = case.params.iter().rev().find(|(q, _)| **q == **p) {
+                if let Some((_, v)) = assigned.iter().rev().find(|(q, _)| **q == **p) {
                     Some(v.clone())
                 } else if variants::is_mission(p) {
                     variants::get_mission(&self.params, p)
