@@ -194,10 +194,19 @@ fn chunk_of(path: &str) -> Option<u64> {
     path.rsplit('/').next()?.strip_suffix(".parquet")?.rsplit('-').next()?.parse().ok()
 }
 
-/// The parts of `kinds` by chunk number: chunk J of every shard holds the cases J x C .. (J + 1) x C
-/// of that shard's strided share, so together the cases J x C x N .. (J + 1) x C x N of the run,
-/// disjoint from every other chunk number's (`aggregate` checks it as it goes).
+/// Rows of the first kind (summary) a generation gathers, at least, from consecutive chunk
+/// numbers: polars' per-query and per-file costs dominate a generation of a few rows (the
+/// 8-case chunks of a traced run), and a bound keeps the memory flat.
+const GENERATION_ROWS: u64 = 8_192;
+
+/// The parts of `kinds` in generations of consecutive chunk numbers: chunk J of every shard
+/// holds the cases J x C .. (J + 1) x C of that shard's strided share, so together the cases
+/// J x C x N .. (J + 1) x C x N of the run, disjoint from every other chunk number's, and so
+/// are runs of consecutive chunk numbers (`aggregate` checks it as it goes). A generation ends
+/// once it holds `GENERATION_ROWS` rows of the first kind.
 fn generations(manifests: &[Manifest], kinds: &[&str]) -> Result<Vec<Vec<Groups>>, String> {
+    let rows: std::collections::HashMap<&str, u64> =
+        manifests.iter().flat_map(|m| m.parts.iter().map(|p| (p.path.as_str(), p.rows))).collect();
     let mut by: std::collections::BTreeMap<u64, Vec<Groups>> = Default::default();
     for (k, kind) in kinds.iter().enumerate() {
         for (id, parts) in listed(manifests, kind) {
@@ -211,7 +220,30 @@ fn generations(manifests: &[Manifest], kinds: &[&str]) -> Result<Vec<Vec<Groups>
             }
         }
     }
-    Ok(by.into_values().collect())
+    let mut out: Vec<Vec<Groups>> = Vec::new();
+    let mut held = u64::MAX;
+    for g in by.into_values() {
+        let n: u64 =
+            g[0].iter().flat_map(|(_, ps)| ps.iter()).map(|p| rows.get(p.as_str()).copied().unwrap_or(0)).sum();
+        match out.last_mut() {
+            Some(last) if held < GENERATION_ROWS => {
+                for (k, groups) in g.into_iter().enumerate() {
+                    for (id, paths) in groups {
+                        match last[k].iter_mut().find(|(i, _)| *i == id) {
+                            Some((_, v)) => v.extend(paths),
+                            None => last[k].push((id, paths)),
+                        }
+                    }
+                }
+                held += n;
+            }
+            _ => {
+                out.push(g);
+                held = n;
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// A Parquet file written a row group of `group` rows at a time (`ROW_GROUP`), whatever the

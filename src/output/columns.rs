@@ -137,7 +137,7 @@ impl Columns {
         RecordBatch::try_new(Arc::new(schema), self.arrays.clone())
     }
 
-    /// Writer settings: zstd; dictionaries for summary text columns only (floats do not repeat);
+    /// Writer settings: zstd (none below `SMALL_ROWS` rows); dictionaries for summary text columns only (floats do not repeat);
     /// floats byte-stream-split, which lets zstd see the slowly varying exponent bytes together.
     fn properties(&self, level: i32, metadata: &[(String, String)]) -> std::io::Result<WriterProperties> {
         // The run's provenance and the units as the file's own key-value metadata, where
@@ -147,7 +147,11 @@ impl Columns {
         kv.push(KeyValue::new("evtol.units".into(), self.units()));
         let mut b = WriterProperties::builder()
             .set_key_value_metadata(Some(kv))
-            .set_compression(Compression::ZSTD(ZstdLevel::try_new(level).map_err(std::io::Error::other)?))
+            .set_compression(if self.rows() < SMALL_ROWS {
+                Compression::UNCOMPRESSED
+            } else {
+                Compression::ZSTD(ZstdLevel::try_new(level).map_err(std::io::Error::other)?)
+            })
             .set_dictionary_enabled(false)
             .set_max_row_group_row_count(Some(ROW_GROUP_ROWS));
         for f in &self.fields {
@@ -225,6 +229,12 @@ impl Columns {
         file.into_inner().map_err(io)
     }
 }
+
+/// Below this many rows a file is written uncompressed: a zstd context per column, made to
+/// write it and again to read it back, cost more than the bytes it saved (a traced run's
+/// summary parts hold a few dozen rows; its consolidation spent a tenth of its time making
+/// decompression contexts).
+const SMALL_ROWS: usize = 1024;
 
 /// Rows per Parquet row group, at most (a part of a large chunk holds several).
 const ROW_GROUP_ROWS: usize = 256 * 1024;
