@@ -263,24 +263,32 @@ fn record(
     let mut ratio = 0.0f64;
     for (i, (g, th)) in aircraft.groups.iter().zip(&s.trim.thrust).enumerate() {
         let magnitude = th.magnitude();
-        let shaft = if magnitude > 0.0 {
-            match g.role {
-                Role::Lift => std::f64::consts::FRAC_PI_2,
-                Role::Pusher if th.body_x < 0.0 => std::f64::consts::PI,
-                Role::Pusher => 0.0,
-                Role::Tilt => th.body_z.atan2(th.body_x),
-            }
-        } else {
-            match (g.role, modes[i]) {
-                (_, Mode::Held(tau)) => tau,
-                (Role::Pusher, _) => 0.0,
-                _ => std::f64::consts::FRAC_PI_2,
+        let thrust = magnitude / g.count as f64;
+        // The shaft angle from body x (90 deg = vertical); computed for the traces only, since
+        // the thrust axis the rotor needs is the thrust's own direction.
+        let shaft = || {
+            if magnitude > 0.0 {
+                match g.role {
+                    Role::Lift => std::f64::consts::FRAC_PI_2,
+                    Role::Pusher if th.body_x < 0.0 => std::f64::consts::PI,
+                    Role::Pusher => 0.0,
+                    Role::Tilt => th.body_z.atan2(th.body_x),
+                }
+            } else {
+                match (g.role, modes[i]) {
+                    (_, Mode::Held(tau)) => tau,
+                    (Role::Pusher, _) => 0.0,
+                    _ => std::f64::consts::FRAC_PI_2,
+                }
             }
         };
-        // Thrust axis in inertial axes; the rotor moves with the aircraft through still air.
-        let (ns, nc) = (s.trim.pitch + shaft).sin_cos();
+        // Thrust axis in inertial axes, (cos, sin) of pitch + shaft: the inertial thrust over its
+        // magnitude. The rotor moves with the aircraft through still air. A stopped rotor's
+        // velocities are not read (`Rotor::power` returns nothing below `STOPPED_N`).
+        let (nc, ns) =
+            if thrust >= crate::physics::rotor::STOPPED_N { (th.x / magnitude, th.z / magnitude) } else { (0.0, 0.0) };
         let op = OperatingPoint {
-            thrust: magnitude / g.count as f64,
+            thrust,
             axial_velocity: s.vx * nc + s.vz * ns,
             inplane_velocity: (s.vx * ns - s.vz * nc).abs(),
             density: rho,
@@ -302,7 +310,7 @@ fn record(
             gt.thrust_x.push(th.x);
             gt.thrust_z.push(th.z);
             gt.thrust.push(magnitude);
-            gt.shaft.push(shaft);
+            gt.shaft.push(shaft());
             gt.induced.push(p.induced * n);
             gt.profile.push(p.profile * n);
             gt.motion.push(p.motion * n);

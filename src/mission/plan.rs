@@ -467,22 +467,8 @@ impl MissionParams {
             SegmentPlan {
                 kind: SegmentKind::TransitionClimb,
                 duration: climb_t,
-                altitude: Profile::Smooth {
-                    from: h0,
-                    to: h1,
-                    a: c.a_altitude_s * scale(climb_t),
-                    b: c.b,
-                    duration: climb_t,
-                    mirrored: false,
-                },
-                speed: Profile::Smooth {
-                    from: 0.0,
-                    to: v,
-                    a: c.a_speed_s * scale(climb_t),
-                    b: c.b,
-                    duration: climb_t,
-                    mirrored: false,
-                },
+                altitude: Profile::smooth(h0, h1, c.a_altitude_s * scale(climb_t), c.b, climb_t, false),
+                speed: Profile::smooth(0.0, v, c.a_speed_s * scale(climb_t), c.b, climb_t, false),
                 attitude: level,
             },
             SegmentPlan {
@@ -501,22 +487,8 @@ impl MissionParams {
                 SegmentPlan {
                     kind: SegmentKind::TransitionDescent,
                     duration: t,
-                    altitude: Profile::Smooth {
-                        from: h1,
-                        to: h0,
-                        a: d.a_altitude_s * k,
-                        b: d.b,
-                        duration: t,
-                        mirrored: true,
-                    },
-                    speed: Profile::Smooth {
-                        from: v,
-                        to: 0.0,
-                        a: d.a_speed_s * k,
-                        b: d.b,
-                        duration: t,
-                        mirrored: true,
-                    },
+                    altitude: Profile::smooth(h1, h0, d.a_altitude_s * k, d.b, t, true),
+                    speed: Profile::smooth(v, 0.0, d.a_speed_s * k, d.b, t, true),
                     attitude: level,
                 }
             }

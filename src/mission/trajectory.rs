@@ -19,8 +19,9 @@ pub enum Profile {
     Linear { from: f64, to: f64, duration: f64 },
     /// Eq. 27 normalised to reach `to` at `duration`: from + (to - from) g(t) / g(T),
     /// g(t) = 1 - exp(-(t/a)^b). With `mirrored`, g runs backwards in time (T - t), which
-    /// reflects the climb about the time axis for the vertical-landing descent.
-    Smooth { from: f64, to: f64, a: f64, b: f64, duration: f64, mirrored: bool },
+    /// reflects the climb about the time axis for the vertical-landing descent. Made by
+    /// `Profile::smooth`, which holds (to - from) / g(T) as `span`.
+    Smooth { from: f64, to: f64, a: f64, b: f64, duration: f64, mirrored: bool, span: f64 },
 }
 
 /// Eq. 27 with C1 = 1 and its derivatives: (g, g', g'').
@@ -40,6 +41,13 @@ pub fn eq27(t: f64, a: f64, b: f64) -> (f64, f64, f64) {
 }
 
 impl Profile {
+    /// Eq. 27 from `from` to `to` over `duration` with coefficients `a` (s) and `b`, mirrored for
+    /// the vertical-landing descent; g(T) is evaluated once here, not at every step.
+    pub fn smooth(from: f64, to: f64, a: f64, b: f64, duration: f64, mirrored: bool) -> Profile {
+        let (g_end, _, _) = eq27(duration, a, b);
+        Profile::Smooth { from, to, a, b, duration, mirrored, span: (to - from) / g_end }
+    }
+
     /// Value and derivatives at time `t` into the segment.
     pub fn at(&self, t: f64) -> Sample {
         match *self {
@@ -48,9 +56,7 @@ impl Profile {
                 let f = (t / duration).clamp(0.0, 1.0);
                 Sample { value: from + (to - from) * f, rate: (to - from) / duration, accel: 0.0 }
             }
-            Profile::Smooth { from, to, a, b, duration, mirrored } => {
-                let (g_end, _, _) = eq27(duration, a, b);
-                let span = (to - from) / g_end;
+            Profile::Smooth { from, to, a, b, duration, mirrored, span } => {
                 if mirrored {
                     let (g, d1, d2) = eq27((duration - t).max(0.0), a, b);
                     // value = to - span g(T - t): equals `from` at t = 0 and `to` at t = T.
@@ -77,10 +83,10 @@ mod tests {
     fn derivatives_match_finite_differences() {
         // Table 5's climb (a = 100, b = 3) and descent (a = 110 and 143, mirrored) over 204 s.
         let profiles = [
-            Profile::Smooth { from: 15.24, to: 457.2, a: 100.0, b: 3.0, duration: 204.0, mirrored: false },
-            Profile::Smooth { from: 457.2, to: 15.24, a: 110.0, b: 3.0, duration: 204.0, mirrored: true },
-            Profile::Smooth { from: 70.0, to: 0.0, a: 143.0, b: 3.0, duration: 204.0, mirrored: true },
-            Profile::Smooth { from: 0.0, to: 1.0, a: 2.0, b: 1.7, duration: 5.0, mirrored: false },
+            Profile::smooth(15.24, 457.2, 100.0, 3.0, 204.0, false),
+            Profile::smooth(457.2, 15.24, 110.0, 3.0, 204.0, true),
+            Profile::smooth(70.0, 0.0, 143.0, 3.0, 204.0, true),
+            Profile::smooth(0.0, 1.0, 2.0, 1.7, 5.0, false),
         ];
         for p in &profiles {
             for i in 1..200 {
@@ -102,10 +108,10 @@ mod tests {
     #[test]
     fn smooth_profiles_meet_their_end_states() {
         // Limit case: the normalised Eq. 27 starts at `from` and ends at `to` exactly.
-        let climb = Profile::Smooth { from: 0.0, to: 70.0, a: 100.0, b: 3.0, duration: 204.0, mirrored: false };
+        let climb = Profile::smooth(0.0, 70.0, 100.0, 3.0, 204.0, false);
         assert_eq!(climb.at(0.0).value, 0.0);
         assert!((climb.at(204.0).value - 70.0).abs() < 1e-12);
-        let descent = Profile::Smooth { from: 70.0, to: 0.0, a: 143.0, b: 3.0, duration: 204.0, mirrored: true };
+        let descent = Profile::smooth(70.0, 0.0, 143.0, 3.0, 204.0, true);
         assert!((descent.at(0.0).value - 70.0).abs() < 1e-12);
         assert!(descent.at(204.0).value.abs() < 1e-12);
         // b = 3: the climb starts from rest with no rate and the descent ends with none.

@@ -213,52 +213,68 @@ impl Rotor {
 
 /// Inflow ratio from momentum theory: lambda = lambda_c + C_T / (2 sqrt(mu^2 + lambda^2)).
 ///
-/// Solved as F(lambda) = 2 (lambda - lambda_c) sqrt(mu^2 + lambda^2) - C_T = 0. On
-/// lambda >= max(lambda_c, 0), F is increasing and convex, so Newton's method started at any point
-/// with F >= 0 falls monotonically onto the root; the first-order inflow is such a point and is
-/// close to the root in forward flight. A root below zero (fast descent at low thrust) is found by
-/// Newton kept inside a sign-changing bracket. Of several roots (only possible in steep slow
-/// descent) the normal-working-state one, continuous with hover, is taken. Returns lambda_c when
-/// C_T = 0.
+/// Where the root is positive (climb, hover, forward flight) it is the root on
+/// lambda >= max(lambda_c, 0) of the inflow equation squared, the quartic
+/// G(lambda) = (lambda - lambda_c)^2 (mu^2 + lambda^2) - C_T^2 / 4: there G is increasing and convex (a product of two
+/// nonnegative, increasing, convex factors, less a constant), its derivatives are polynomials, and
+/// Halley's method (cubic convergence, one division a step) takes about two steps from the least
+/// of three upper bounds of the root: the axial-flow root (exact at mu = 0, since
+/// sqrt(mu^2 + l^2) >= l), the first-order inflow (close in forward flight) and, in climb, the
+/// root at lambda_c = 0 shifted by lambda_c (close in hover). A root below zero (fast descent at
+/// low thrust) is found by Newton on the unsquared equation kept inside a sign-changing bracket.
+/// Of several roots (only possible in steep slow descent) the normal-working-state one,
+/// continuous with hover, is taken. Returns lambda_c when C_T = 0.
 pub fn solve_inflow(ct: f64, mu: f64, lambda_c: f64) -> f64 {
     if ct <= 0.0 {
         return lambda_c;
     }
-    let f = |l: f64| {
-        let s = (mu * mu + l * l).sqrt();
-        let d = l - lambda_c;
-        (2.0 * d * s - ct, 2.0 * s + 2.0 * d * l / s)
-    };
     let base = lambda_c.max(0.0);
     // F(0+) < 0 means the root is positive (always so in climb, hover, or mu = 0).
     let positive = mu == 0.0 || lambda_c >= 0.0 || 2.0 * (-lambda_c) * mu < ct;
     if positive {
-        // Upper starting points (F >= 0): the axial-flow root, exact at mu = 0 since
-        // sqrt(mu^2 + l^2) >= l, and the first-order inflow, close to the root in forward flight.
         let root = (0.25 * lambda_c * lambda_c + 0.5 * ct).sqrt();
         // In descent the difference form cancels; the product form keeps every digit.
         let axial = if lambda_c >= 0.0 { 0.5 * lambda_c + root } else { 0.5 * ct / (root - 0.5 * lambda_c) };
-        let first_order = base + ct / (2.0 * (mu * mu + base * base).sqrt());
-        let mut x = if first_order.is_finite() { axial.min(first_order) } else { axial };
         if mu == 0.0 {
             return axial;
         }
+        let mu2 = mu * mu;
+        let first_order = base + ct / (2.0 * (mu2 + base * base).sqrt());
+        let mut x = axial.min(first_order);
+        if lambda_c >= 0.0 {
+            // The exact root at lambda_c = 0, lambda_i^2 = (sqrt(mu^4 + C_T^2) - mu^2) / 2 in
+            // product form: in climb the induced part is smaller, so lambda_c + it bounds the root.
+            x = x.min(lambda_c + ct / (2.0 * (mu2 + (mu2 * mu2 + ct * ct).sqrt())).sqrt());
+        }
+        let quarter = 0.25 * ct * ct;
         for _ in 0..60 {
-            let (fx, dfx) = f(x);
-            if fx <= 0.0 {
+            let d = x - lambda_c;
+            let s2 = mu2 + x * x;
+            let g = d * d * s2 - quarter;
+            if g == 0.0 {
                 return x;
             }
-            let next = x - fx / dfx;
-            // Quadratic convergence from above: a step of d leaves an error of about
-            // F'' / (2 F') d^2, ~d^2 / (2 x) near hover, so after a step below 1e-6 of x the
-            // error is near 1e-12 of x.
-            if next >= x - 1e-6 * x.abs().max(1e-12) {
+            let g1 = 2.0 * d * (s2 + x * d);
+            let g2 = 2.0 * s2 + 8.0 * x * d + 2.0 * d * d;
+            // Halley's step g g' / (g'^2 - g g'' / 2); Newton's where the correction would more
+            // than double it (far from the root).
+            let den = g1 * g1 - 0.5 * g * g2;
+            let step = if den > 0.5 * g1 * g1 { g * g1 / den } else { g / g1 };
+            let next = (x - step).max(base);
+            // Cubic convergence in the induced part d = lambda - lambda_c: after a step below 1e-4
+            // of d the error is near 1e-12 of d, however fast the climb.
+            if (next - x).abs() <= 1e-4 * d {
                 return next;
             }
-            x = next.max(base);
+            x = next;
         }
         x
     } else {
+        let f = |l: f64| {
+            let s = (mu * mu + l * l).sqrt();
+            let d = l - lambda_c;
+            (2.0 * d * s - ct, 2.0 * s + 2.0 * d * l / s)
+        };
         // Fast descent at low thrust: the root lies in [lambda_c, 0], near the first-order inflow.
         let guess = (lambda_c + ct / (2.0 * (mu * mu + lambda_c * lambda_c).sqrt())).clamp(lambda_c, 0.0);
         rtsafe(f, lambda_c, 0.0, guess)
@@ -280,10 +296,14 @@ fn rtsafe(f: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64, start: f64) -
             hi = x;
         }
         let newton = x - fx / dfx;
+        // Converged: a Newton step this small from inside the bracket (it may land on an end of
+        // it, once rounding leaves nothing to step: that is the root, not a reason to bisect).
+        if dfx > 0.0 && (newton - x).abs() <= 1e-9 * x.abs().max(1e-12) {
+            return newton;
+        }
         let took_newton = dfx > 0.0 && newton > lo && newton < hi;
         let next = if took_newton { newton } else { 0.5 * (lo + hi) };
-        let small = 1e-9 * x.abs().max(1e-12);
-        if (took_newton && (next - x).abs() <= small) || hi - lo <= 1e-15 * hi.abs().max(lo.abs()).max(1e-12) {
+        if hi - lo <= 1e-15 * hi.abs().max(lo.abs()).max(1e-12) {
             return next;
         }
         x = next;
@@ -344,6 +364,26 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn fast_descent_inflow_converges_without_bisecting() {
+        // A state of the fleet sweep's descents (C_T 0.0092, mu 0.076, lambda_c -0.216): Newton
+        // reaches the root from below in four evaluations; the bracket's lower end then sits on
+        // it, and a step that lands there is convergence, not a reason to bisect (it once took
+        // 55 evaluations, bisecting a bracket already collapsed onto the root).
+        let (ct, mu, lc) = (0.009167283094007352, 0.07626830444531092, -0.21571934083579847);
+        let evaluations = std::cell::Cell::new(0);
+        let f = |l: f64| {
+            evaluations.set(evaluations.get() + 1);
+            let s = (mu * mu + l * l).sqrt();
+            let d = l - lc;
+            (2.0 * d * s - ct, 2.0 * s + 2.0 * d * l / s)
+        };
+        let guess = (lc + ct / (2.0 * (mu * mu + lc * lc).sqrt())).clamp(lc, 0.0);
+        let l = rtsafe(f, lc, 0.0, guess);
+        assert!((l - lc - ct / (2.0 * (mu * mu + l * l).sqrt())).abs() < 1e-12);
+        assert!(evaluations.get() <= 6, "{} evaluations", evaluations.get());
     }
 
     #[test]

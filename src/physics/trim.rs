@@ -81,9 +81,10 @@ pub struct GroupThrust {
 }
 
 impl GroupThrust {
-    /// Thrust magnitude, N.
+    /// Thrust magnitude, N (a plain root of squares: thrusts are far from overflow, and libm's
+    /// `hypot` costs several times as much in the step loop).
     pub fn magnitude(&self) -> f64 {
-        self.body_x.hypot(self.body_z)
+        (self.body_x * self.body_x + self.body_z * self.body_z).sqrt()
     }
 }
 

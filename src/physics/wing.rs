@@ -81,11 +81,13 @@ impl Wing {
         let cd = cd_section + self.cd_fuselage + self.k() * cl * cl;
         let qs = 0.5 * rho * v2 * self.area;
         let (lift, drag) = (qs * cl, qs * cd);
-        let (sg, cg) = gamma.sin_cos();
+        let airspeed = v2.sqrt();
+        // (sin, cos) of the flight-path angle straight from the velocity (atan2(0, 0) = 0 at rest).
+        let (sg, cg) = if airspeed > 0.0 { (vz / airspeed, vx / airspeed) } else { (0.0, 1.0) };
         WingState {
             gamma,
             alpha,
-            airspeed: v2.sqrt(),
+            airspeed,
             cl,
             cd,
             lift,
