@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Throughput of fleet-sweep's 1,200 cases (README, "Performance"): with full traces on 2 threads
-# and on 1, without traces at the fixed 0.1 s step, and with `tolerance = 1e-4`; each timed
+# and on 1 (every step at 0.1 s), without traces (steps sized by the file's `tolerance = 1e-4`),
+# and without traces at the fixed 0.1 s step (the tolerance taken out); each timed
 # RUNS times (default 3), as wall time, cases/s and peak resident memory. A timed release run,
 # not a test: the figures depend on the machine's load, so run it on a quiet machine and
 # compare builds alternately in the same hour.
@@ -11,10 +12,10 @@ evtol="${EVTOL:-${CARGO_TARGET_DIR:-target}/release/evtol}"
 runs="${RUNS:-3}"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-# The tolerance variant: the shipped sweep with steps sized by accuracy and no per-step rows.
-sed -e "s#^catalog = \"../catalog\"#catalog = \"$PWD/catalog\"#" -e 's/^dt_s = 0.1/dt_s = 0.1\ntolerance = 1e-4/' \
-    -e 's/^traces = true/traces = false/' -e 's/^rotors = true/rotors = false/' \
-    pipelines/fleet-sweep.toml > "$work/fleet-sweep-tolerance.toml"
+# The fixed-step variant: the shipped sweep without its tolerance.
+sed -e "s#^catalog = \"../catalog\"#catalog = \"$PWD/catalog\"#" -e '/^tolerance = /d' \
+    pipelines/fleet-sweep.toml > "$work/fleet-sweep-fixed.toml"
+grep -q '^tolerance = 1e-4' pipelines/fleet-sweep.toml || { echo "fleet-sweep.toml has no tolerance = 1e-4" >&2; exit 1; }
 measure() {
     local label=$1 pipeline=$2
     shift 2
@@ -27,5 +28,5 @@ measure() {
 }
 measure "traces, 2 threads" pipelines/fleet-sweep.toml --threads 2
 measure "traces, 1 thread" pipelines/fleet-sweep.toml --threads 1
-measure "no traces, 0.1 s, 2 threads" pipelines/fleet-sweep.toml --no-traces --threads 2
-measure "tolerance 1e-4, 2 threads" "$work/fleet-sweep-tolerance.toml" --threads 2
+measure "no traces (1e-4), 2 threads" pipelines/fleet-sweep.toml --no-traces --threads 2
+measure "no traces, 0.1 s, 2 threads" "$work/fleet-sweep-fixed.toml" --no-traces --threads 2

@@ -365,13 +365,15 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
     })
 }
 
-/// The settings two runs must share to be compared (the manifest's `settings`); the tolerance
-/// only where a run sets one, so earlier runs' settings still match.
+/// The settings two runs must share to be compared (the manifest's `settings`): the steps the run
+/// flew. The tolerance only where it sized them (a run that keeps per-step rows flies every step
+/// at `dt_s` whatever its file says), so earlier runs' settings still match and a traced run is
+/// not mistaken for one whose steps were sized by accuracy.
 fn settings(plan: &Plan) -> String {
     let p = &plan.params;
     let mut s =
         format!("power_basis={:?},atmosphere={:?},dt_s={}", plan.settings.basis, plan.settings.atmosphere, p.dt_s);
-    if p.tolerance > 0.0 {
+    if p.tolerance > 0.0 && !plan.settings.keep_traces {
         s += &format!(",tolerance={},max_dt_s={}", p.tolerance, p.max_dt_s);
     }
     s.to_lowercase()

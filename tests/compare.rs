@@ -126,3 +126,45 @@ fn one_catalog_edit_shows_as_that_aircraft_changed_and_alerts_over_the_threshold
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_traced_run_of_a_tolerance_pipeline_flies_and_is_named_as_fixed_steps() {
+    // A run that keeps per-step rows flies every step at dt_s whatever the file's tolerance
+    // (README, "Steps sized by accuracy"), so its settings name no tolerance: it compares as
+    // equal with the same pipeline without one, and a summaries-only run (steps sized by the
+    // tolerance) is refused beside it unless allowed.
+    let dir = std::env::temp_dir().join(format!("evtol-compare-steps-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cat = std::fs::canonicalize("catalog").unwrap();
+    let write = |name: &str, tolerance: &str| {
+        let p = dir.join(format!("{name}.toml"));
+        let text = format!(
+            "catalog = {cat:?}\naircraft = [\"generic-tilt\"]\n[mission]\ndt_s = 0.1\n{tolerance}\n[outputs]\ntraces = true\nrotors = false\n"
+        );
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let (with, without) = (write("with", "tolerance = 1e-4"), write("without", ""));
+    let out = |name: &str| dir.join(name);
+    let run = |p: &Path, o: &str, extra: &[&str]| {
+        let mut args = vec!["run", p.to_str().unwrap(), "--out"];
+        let o = out(o);
+        args.push(o.to_str().unwrap());
+        args.push("--quiet");
+        args.extend_from_slice(extra);
+        let (code, so, se) = evtol(&args);
+        assert_eq!(code, 0, "{so}{se}");
+    };
+    run(&with, "traced", &[]);
+    run(&without, "fixed", &[]);
+    run(&with, "summaries", &["--no-traces"]);
+    let s = |o: &str| out(o).to_str().unwrap().to_string();
+    let (code, text, err) = evtol(&["compare", &s("fixed"), &s("traced"), "--fail-above", "0"]);
+    assert_eq!(code, 0, "{text}{err}");
+    assert!(text.contains("rows: 0 changed, 0 new, 0 missing, 0 regressed"), "{text}");
+    let (code, _, err) = evtol(&["compare", &s("traced"), &s("summaries")]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("settings differ") && err.contains("tolerance"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
