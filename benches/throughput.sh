@@ -20,6 +20,7 @@ measure() {
     local label=$1 pipeline=$2
     shift 2
     for _ in $(seq "$runs"); do
+        rm -rf "$work/out" # outside the timing: replacing a traced run's 330 MB would be counted
         /usr/bin/time -o "$work/time" -f "%e %M" "$evtol" run "$pipeline" --out "$work/out" --force --quiet "$@" \
             || [ $? -eq 3 ] # the sweep's light, fast VX4-like variants fail by design
         read -r wall kb < <(tail -n 1 "$work/time")
