@@ -373,7 +373,7 @@ fn settings(plan: &Plan) -> String {
     let p = &plan.params;
     let mut s =
         format!("power_basis={:?},atmosphere={:?},dt_s={}", plan.settings.basis, plan.settings.atmosphere, p.dt_s);
-    if p.tolerance > 0.0 && !plan.settings.keep_traces {
+    if plan.settings.steps_by_tolerance(p) {
         s += &format!(",tolerance={},max_dt_s={}", p.tolerance, p.max_dt_s);
     }
     s.to_lowercase()

@@ -74,6 +74,14 @@ pub struct Settings {
     pub keep_traces: bool,
 }
 
+impl Settings {
+    /// Whether `params.tolerance` sizes the steps: a run that keeps every step's values flies
+    /// every segment at `dt_s` (plots and recordings need it), whatever the tolerance.
+    pub fn steps_by_tolerance(&self, params: &MissionParams) -> bool {
+        params.tolerance > 0.0 && !self.keep_traces
+    }
+}
+
 /// How a mission ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -259,7 +267,7 @@ pub fn evaluate(
                     (false, true) => Keep::Power,
                     (false, false) => Keep::Totals,
                 };
-                if params.tolerance > 0.0 && keep != Keep::Everything {
+                if settings.steps_by_tolerance(params) {
                     let tol = Tolerance {
                         relative: params.tolerance,
                         max_dt: params.max_dt_s,
