@@ -100,16 +100,16 @@ fn aircraft_first(df: &DataFrame) -> Result<DataFrame, String> {
     df.select(names).map_err(err)
 }
 
+/// A Parquet writer of the consolidated tables: zstd, the run's metadata and the columns' units.
+fn parquet_writer<W: std::io::Write>(out: W, df: &DataFrame, manifest: &Manifest) -> ParquetWriter<W> {
+    let meta = KeyValueMetadata::from_static(manifest.metadata(&units(df)));
+    ParquetWriter::new(out).with_compression(ParquetCompression::Zstd(None)).with_key_value_metadata(Some(meta))
+}
+
 /// Writes a frame with the run's metadata and its columns' units, atomically.
 fn write(df: &mut DataFrame, path: &Path, manifest: &Manifest) -> Result<(), String> {
-    let meta = manifest.metadata(&units(df));
     super::columns::write_atomically(path, |f| {
-        ParquetWriter::new(f)
-            .with_compression(ParquetCompression::Zstd(None))
-            .with_key_value_metadata(Some(KeyValueMetadata::from_static(meta)))
-            .finish(df)
-            .map(|_| ())
-            .map_err(std::io::Error::other)
+        parquet_writer(f, df, manifest).finish(df).map(|_| ()).map_err(std::io::Error::other)
     })
     .map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -284,12 +284,7 @@ impl<'m, W: std::io::Write> Sink<'m, W> {
         df.rechunk_mut_par();
         if self.writer.is_none() {
             let out = self.out.take().ok_or("aggregation: the writer is gone")?;
-            let meta = KeyValueMetadata::from_static(self.manifest.metadata(&units(&df)));
-            let w = ParquetWriter::new(out)
-                .with_compression(ParquetCompression::Zstd(None))
-                .with_key_value_metadata(Some(meta))
-                .batched(df.schema())
-                .map_err(err)?;
+            let w = parquet_writer(out, &df, self.manifest).batched(df.schema()).map_err(err)?;
             self.writer = Some(w);
         }
         self.writer.as_mut().map(|w| w.write_batch(&df)).transpose().map_err(err)?;
@@ -384,7 +379,7 @@ pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
                 }
             }
             last = index.last().or(last);
-            let fleet = fleet_rows(&summary, segments.as_ref().filter(|_| with_segments))?;
+            let fleet = fleet_rows(&summary, segments.as_ref())?;
             sinks.0.push(summary)?;
             if let (Some(sink), Some(s)) = (sinks.1.as_mut(), segments) {
                 sink.push(s)?;
