@@ -309,14 +309,16 @@ impl Plan {
                     .collect();
                 for (p, v) in &params {
                     let is_text = matches!(v, Param::Text(_));
+                    // Once per aircraft, path and kind of value, not once per case: a path first
+                    // seen is always such a first.
                     if checked.insert((a, p.clone(), is_text)) {
                         self.check_path(entry, p, v)?;
                         if is_text {
                             text.insert(p.to_string());
                         }
-                    }
-                    if !paths.iter().any(|q| **q == **p) {
-                        paths.push(p.to_string());
+                        if !paths.iter().any(|q| **q == **p) {
+                            paths.push(p.to_string());
+                        }
                     }
                 }
                 let id = variants::case_id(&entry.id, &params);
