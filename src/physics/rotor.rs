@@ -270,15 +270,22 @@ pub fn solve_inflow(ct: f64, mu: f64, lambda_c: f64) -> f64 {
         }
         x
     } else {
-        let f = |l: f64| {
-            let s = (mu * mu + l * l).sqrt();
-            let d = l - lambda_c;
-            (2.0 * d * s - ct, 2.0 * s + 2.0 * d * l / s)
-        };
         // Fast descent at low thrust: the root lies in [lambda_c, 0], near the first-order inflow.
-        let guess = (lambda_c + ct / (2.0 * (mu * mu + lambda_c * lambda_c).sqrt())).clamp(lambda_c, 0.0);
-        rtsafe(f, lambda_c, 0.0, guess)
+        rtsafe(|l| unsquared(ct, mu, lambda_c, l), lambda_c, 0.0, descent_guess(ct, mu, lambda_c))
     }
+}
+
+/// The inflow equation unsquared, F(lambda) = 2 (lambda - lambda_c) sqrt(mu^2 + lambda^2) - C_T,
+/// and its derivative.
+fn unsquared(ct: f64, mu: f64, lambda_c: f64, l: f64) -> (f64, f64) {
+    let s = (mu * mu + l * l).sqrt();
+    let d = l - lambda_c;
+    (2.0 * d * s - ct, 2.0 * s + 2.0 * d * l / s)
+}
+
+/// The start in fast descent: the first-order inflow at lambda_c, kept in [lambda_c, 0].
+fn descent_guess(ct: f64, mu: f64, lambda_c: f64) -> f64 {
+    (lambda_c + ct / (2.0 * (mu * mu + lambda_c * lambda_c).sqrt())).clamp(lambda_c, 0.0)
 }
 
 /// Newton's method from `start`, kept inside a sign-changing bracket [lo, hi] with
@@ -376,12 +383,9 @@ mod tests {
         let evaluations = std::cell::Cell::new(0);
         let f = |l: f64| {
             evaluations.set(evaluations.get() + 1);
-            let s = (mu * mu + l * l).sqrt();
-            let d = l - lc;
-            (2.0 * d * s - ct, 2.0 * s + 2.0 * d * l / s)
+            unsquared(ct, mu, lc, l)
         };
-        let guess = (lc + ct / (2.0 * (mu * mu + lc * lc).sqrt())).clamp(lc, 0.0);
-        let l = rtsafe(f, lc, 0.0, guess);
+        let l = rtsafe(f, lc, 0.0, descent_guess(ct, mu, lc));
         assert!((l - lc - ct / (2.0 * (mu * mu + l * l).sqrt())).abs() < 1e-12);
         assert!(evaluations.get() <= 6, "{} evaluations", evaluations.get());
     }
