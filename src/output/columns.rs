@@ -164,7 +164,14 @@ impl Columns {
                 // the id space, in every part: statistics could prune nothing, and computing
                 // them compares every row's text (15 % of a traced part's encoding, measured).
                 DataType::Dictionary(_, _) => b = b.set_column_statistics_enabled(path, EnabledStatistics::None),
-                DataType::Float64 | DataType::Float32 => b = b.set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT),
+                DataType::Float64 => b = b.set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT),
+                // Per-step values: every part holds whole missions, so min/max prune nothing a
+                // query asks, and computing them compares every value.
+                DataType::Float32 => {
+                    b = b
+                        .set_column_encoding(path.clone(), Encoding::BYTE_STREAM_SPLIT)
+                        .set_column_statistics_enabled(path, EnabledStatistics::None)
+                }
                 _ => {}
             }
         }
