@@ -1,12 +1,9 @@
 //! A batch of named, unit-tagged columns written as one zstd Parquet file, atomically: the file
 //! is written under a temporary name in the same folder and renamed into place when complete.
 
-use arrow::array::{
-    Array, ArrayRef, BooleanArray, DictionaryArray, Float32Array, Float64Array, StringArray, UInt32Array,
-};
-use arrow::datatypes::UInt32Type;
-use arrow::datatypes::{DataType, Field, Schema};
-use arrow::record_batch::RecordBatch;
+use super::coded::Coded;
+use arrow::array::{Array, ArrayRef, BooleanArray, Float32Array, Float64Array, StringArray, UInt32Array};
+use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::file::metadata::KeyValue;
@@ -20,8 +17,24 @@ use std::sync::Arc;
 #[derive(Default)]
 pub struct Columns {
     fields: Vec<Field>,
-    arrays: Vec<ArrayRef>,
+    data: Vec<Data>,
     units: Vec<(String, String)>,
+}
+
+/// A column's values: an Arrow array, or a text column held as runs (`category_runs`), whose
+/// Parquet chunk is built from the runs (`coded::chunk`).
+enum Data {
+    Array(ArrayRef),
+    Coded(Coded),
+}
+
+impl Data {
+    fn len(&self) -> usize {
+        match self {
+            Data::Array(a) => a.len(),
+            Data::Coded(c) => c.rows(),
+        }
+    }
 }
 
 impl Columns {
@@ -30,52 +43,33 @@ impl Columns {
     }
 
     /// Every column is nullable, so a schema never depends on the data (a failed row is nulls).
-    fn push(&mut self, name: &str, unit: &str, data_type: DataType, nullable: bool, array: ArrayRef) {
+    fn push(&mut self, name: &str, unit: &str, data_type: DataType, nullable: bool, data: Data) {
         let mut field = Field::new(name, data_type, nullable);
         if !unit.is_empty() {
             field = field.with_metadata(HashMap::from([("unit".to_string(), unit.to_string())]));
             self.units.push((name.to_string(), unit.to_string()));
         }
         self.fields.push(field);
-        self.arrays.push(array);
+        self.data.push(data);
     }
 
     /// A text column.
     pub fn text<S: AsRef<str>>(&mut self, name: &str, values: impl IntoIterator<Item = Option<S>>) -> &mut Self {
         let array: StringArray = values.into_iter().collect();
-        self.push(name, "", DataType::Utf8, true, Arc::new(array));
+        self.push(name, "", DataType::Utf8, true, Data::Array(Arc::new(array)));
         self
     }
 
-    /// A text column of few distinct values (keys of per-step rows), dictionary encoded as it is
-    /// built.
+    /// A text column of few distinct values (keys of per-step rows), held as runs of equal
+    /// values and written as a Parquet dictionary (read back as a dictionary of texts).
     pub fn category<'s>(&mut self, name: &str, values: impl IntoIterator<Item = &'s str>) -> &mut Self {
         self.category_runs(name, values.into_iter().map(|v| (v, 1)))
     }
 
-    /// `category` from runs of equal values, (value, rows): each run is compared with the last
-    /// one, then with the dictionary's few entries.
+    /// `category` from runs of equal values, (value, rows).
     pub fn category_runs<'s>(&mut self, name: &str, runs: impl IntoIterator<Item = (&'s str, usize)>) -> &mut Self {
-        let mut dict: Vec<&str> = Vec::new();
-        let mut keys: Vec<u32> = Vec::new();
-        let mut last: Option<(&str, u32)> = None;
-        for (v, n) in runs {
-            let k = match last {
-                Some((l, k)) if std::ptr::eq(l, v) || l == v => k,
-                _ => {
-                    let k = dict.iter().position(|d| *d == v).unwrap_or_else(|| {
-                        dict.push(v);
-                        dict.len() - 1
-                    }) as u32;
-                    last = Some((v, k));
-                    k
-                }
-            };
-            keys.resize(keys.len() + n, k);
-        }
-        let array = DictionaryArray::<UInt32Type>::new(UInt32Array::from(keys), Arc::new(StringArray::from(dict)));
-        let data_type = array.data_type().clone();
-        self.push(name, "", data_type, true, Arc::new(array));
+        let data_type = DataType::Dictionary(Box::new(DataType::UInt32), Box::new(DataType::Utf8));
+        self.push(name, "", data_type, true, Data::Coded(Coded::from_runs(runs)));
         self
     }
 
@@ -93,7 +87,7 @@ impl Columns {
         } else {
             narrow.into_iter().map(|v| v.is_finite().then_some(v)).collect()
         };
-        self.push(name, unit, DataType::Float32, true, Arc::new(array));
+        self.push(name, unit, DataType::Float32, true, Data::Array(Arc::new(array)));
         self
     }
 
@@ -101,27 +95,27 @@ impl Columns {
     /// written as null (its case has failed, and says why).
     pub fn float(&mut self, name: &str, unit: &str, values: impl IntoIterator<Item = Option<f64>>) -> &mut Self {
         let array: Float64Array = values.into_iter().map(|v| v.filter(|x| x.is_finite())).collect();
-        self.push(name, unit, DataType::Float64, true, Arc::new(array));
+        self.push(name, unit, DataType::Float64, true, Data::Array(Arc::new(array)));
         self
     }
 
     /// A boolean column.
     pub fn boolean(&mut self, name: &str, values: impl IntoIterator<Item = Option<bool>>) -> &mut Self {
         let array: BooleanArray = values.into_iter().collect();
-        self.push(name, "", DataType::Boolean, true, Arc::new(array));
+        self.push(name, "", DataType::Boolean, true, Data::Array(Arc::new(array)));
         self
     }
 
     /// An unsigned integer column.
     pub fn uint(&mut self, name: &str, values: impl IntoIterator<Item = Option<u32>>) -> &mut Self {
         let array: UInt32Array = values.into_iter().collect();
-        self.push(name, "", DataType::UInt32, true, Arc::new(array));
+        self.push(name, "", DataType::UInt32, true, Data::Array(Arc::new(array)));
         self
     }
 
     /// Rows (the length of the columns).
     pub fn rows(&self) -> usize {
-        self.arrays.first().map_or(0, |a| a.len())
+        self.data.first().map_or(0, Data::len)
     }
 
     /// "column=unit" pairs, comma separated, for the file's key-value metadata.
@@ -129,12 +123,11 @@ impl Columns {
         self.units.iter().map(|(c, u)| format!("{c}={u}")).collect::<Vec<_>>().join(",")
     }
 
-    /// The batch, with `metadata` and the units on its schema.
-    pub fn batch(&self, metadata: &[(String, String)]) -> Result<RecordBatch, arrow::error::ArrowError> {
+    /// The schema, with `metadata` and the units on it.
+    fn schema(&self, metadata: &[(String, String)]) -> SchemaRef {
         let mut meta: HashMap<String, String> = metadata.iter().cloned().collect();
         meta.insert("evtol.units".into(), self.units());
-        let schema = Schema::new(self.fields.clone()).with_metadata(meta);
-        RecordBatch::try_new(Arc::new(schema), self.arrays.clone())
+        Arc::new(Schema::new(self.fields.clone()).with_metadata(meta))
     }
 
     /// Writer settings: zstd (none below `SMALL_ROWS` rows); dictionaries for summary text columns only (floats do not repeat);
@@ -195,32 +188,42 @@ impl Columns {
     pub fn encode(&self, metadata: &[(String, String)], level: i32) -> std::io::Result<Vec<u8>> {
         use parquet::arrow::arrow_writer::{compute_leaves, ArrowColumnChunk};
         use rayon::prelude::*;
+        /// A column chunk encoded by the parquet crate, or built from runs.
+        enum Chunk {
+            Arrow(ArrowColumnChunk),
+            Coded(bytes::Bytes, parquet::column::writer::ColumnCloseResult),
+        }
         fn io(e: impl std::error::Error + Send + Sync + 'static) -> std::io::Error {
             std::io::Error::other(e)
         }
-        let batch = self.batch(metadata).map_err(io)?;
+        let schema = self.schema(metadata);
         let props = self.properties(level, metadata)?;
-        let writer = ArrowWriter::try_new(Vec::new(), batch.schema(), Some(props)).map_err(io)?;
+        let writer = ArrowWriter::try_new(Vec::new(), schema.clone(), Some(props)).map_err(io)?;
         let (mut file, factory) = writer.into_serialized_writer().map_err(io)?;
-        let rows = batch.num_rows();
-        let groups: Vec<RecordBatch> = (0..rows)
-            .step_by(ROW_GROUP_ROWS)
-            .map(|start| batch.slice(start, ROW_GROUP_ROWS.min(rows - start)))
-            .collect();
-        let schema = batch.schema();
-        let encoded: Vec<Vec<ArrowColumnChunk>> = groups
+        // A flat schema: column i is leaf i.
+        let leaves: Vec<_> = (0..self.fields.len()).map(|i| file.schema_descr().column(i)).collect();
+        let rows = self.rows();
+        let groups: Vec<(usize, usize)> =
+            (0..rows).step_by(ROW_GROUP_ROWS).map(|start| (start, ROW_GROUP_ROWS.min(rows - start))).collect();
+        let encoded: Vec<Vec<Chunk>> = groups
             .par_iter()
             .enumerate()
-            .map(|(g, group)| {
+            .map(|(g, &(start, len))| {
                 let writers = factory.create_column_writers(g)?;
                 writers
                     .into_par_iter()
-                    .zip(schema.fields().par_iter().zip(group.columns().par_iter()))
-                    .map(|(mut w, (field, column))| {
-                        for leaf in compute_leaves(field, column)? {
-                            w.write(&leaf)?;
+                    .zip(schema.fields().par_iter().zip(self.data.par_iter().zip(leaves.par_iter())))
+                    .map(|(mut w, (field, (data, leaf)))| match data {
+                        Data::Array(array) => {
+                            for leaf in compute_leaves(field, &array.slice(start, len))? {
+                                w.write(&leaf)?;
+                            }
+                            Ok(Chunk::Arrow(w.close()?))
                         }
-                        w.close()
+                        Data::Coded(coded) => {
+                            let (bytes, close) = super::coded::chunk(leaf.clone(), coded, start, len, level)?;
+                            Ok(Chunk::Coded(bytes, close))
+                        }
                     })
                     .collect::<parquet::errors::Result<Vec<_>>>()
             })
@@ -229,7 +232,10 @@ impl Columns {
         for group in encoded {
             let mut row_group = file.next_row_group().map_err(io)?;
             for chunk in group {
-                chunk.append_to_row_group(&mut row_group).map_err(io)?;
+                match chunk {
+                    Chunk::Arrow(chunk) => chunk.append_to_row_group(&mut row_group).map_err(io)?,
+                    Chunk::Coded(bytes, close) => row_group.append_column(&bytes, close).map_err(io)?,
+                }
             }
             row_group.close().map_err(io)?;
         }

@@ -2,6 +2,7 @@
 //! the fleet table. Reads results, never recomputes physics.
 
 pub mod aggregate;
+pub mod coded;
 pub mod columns;
 pub mod compare;
 pub mod figures;
