@@ -31,22 +31,20 @@ impl Coded {
     /// looked up in the (small) dictionary only when it differs from the previous run's.
     pub fn from_runs<'s>(runs: impl IntoIterator<Item = (&'s str, usize)>) -> Self {
         let mut c = Coded::default();
-        let mut last: Option<(&str, u32)> = None;
+        // The texts as given, by key: a value is usually the very text (same address) of an
+        // earlier row, found without comparing bytes.
+        let mut seen: Vec<&str> = Vec::new();
         for (v, n) in runs {
             if n == 0 {
                 continue;
             }
-            let key = match last {
-                Some((l, k)) if std::ptr::eq(l, v) || l == v => k,
-                _ => {
-                    let k = c.dict.iter().position(|d| d == v).unwrap_or_else(|| {
-                        c.dict.push(v.to_string());
-                        c.dict.len() - 1
-                    }) as u32;
-                    last = Some((v, k));
-                    k
-                }
-            };
+            let key = seen.iter().position(|d| std::ptr::eq(*d, v)).unwrap_or_else(|| {
+                seen.iter().position(|d| *d == v).unwrap_or_else(|| {
+                    seen.push(v);
+                    c.dict.push(v.to_string());
+                    seen.len() - 1
+                })
+            }) as u32;
             let n = u32::try_from(n).expect("a run longer than 2^32 rows");
             match c.runs.last_mut() {
                 Some((k, m)) if *k == key => *m += n,
