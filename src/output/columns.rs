@@ -150,13 +150,16 @@ impl Columns {
         for f in &self.fields {
             let path = ColumnPath::from(f.name().as_str());
             match f.data_type() {
-                // Per-step keys (category columns) run in long stretches: plain + zstd packs them
-                // nearly free, where a Parquet dictionary would hash every row.
+                // Summary and segment texts (statuses, reasons, flags repeat): a dictionary.
                 DataType::Utf8 => b = b.set_column_dictionary_enabled(path, true),
-                // Per-step keys hold every segment, mission and landing, and cases spread over
-                // the id space, in every part: statistics could prune nothing, and computing
-                // them compares every row's text (15 % of a traced part's encoding, measured).
-                DataType::Dictionary(_, _) => b = b.set_column_statistics_enabled(path, EnabledStatistics::None),
+                // Per-step keys, written from their runs (`coded::chunk`) without statistics
+                // (every part holds whole missions: they could prune nothing). The crate's
+                // writer for them is made but not used: no zstd context for it.
+                DataType::Dictionary(_, _) => {
+                    b = b
+                        .set_column_statistics_enabled(path.clone(), EnabledStatistics::None)
+                        .set_column_compression(path, Compression::UNCOMPRESSED)
+                }
                 DataType::Float64 => b = b.set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT),
                 // Per-step values: every part holds whole missions, so min/max prune nothing a
                 // query asks, and computing them compares every value.
