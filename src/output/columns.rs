@@ -113,6 +113,12 @@ impl Columns {
         self
     }
 
+    /// An unsigned integer column without nulls.
+    pub fn uint_dense(&mut self, name: &str, values: Vec<u32>) -> &mut Self {
+        self.push(name, "", DataType::UInt32, true, Data::Array(Arc::new(UInt32Array::from(values))));
+        self
+    }
+
     /// Rows (the length of the columns).
     pub fn rows(&self) -> usize {
         self.data.first().map_or(0, Data::len)

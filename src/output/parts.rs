@@ -260,15 +260,14 @@ impl Builder<'_> {
 
     fn traces(&self) -> Columns {
         let runs = self.runs();
-        let v = |get: &dyn Fn(&Run, usize, usize) -> f64| rows(&runs, false, |r, i, pk, _| get(r, i, pk) as f32);
-        let tr = |get: fn(&Trace) -> &[f64]| rows(&runs, false, |r, i, _, _| get(&r.s.trace)[i] as f32);
+        let tr = |get: fn(&Trace) -> &[f64]| steps(&runs, get, |_, v| v as f32);
+        let deg = |get: fn(&Trace) -> &[f64]| steps(&runs, get, |_, v| v.to_degrees() as f32);
         let pack = |get: fn(&PackPoint) -> f64| {
             rows(&runs, false, |r, _, pk, _| r.s.pack.get(pk).map_or(f32::NAN, |p| get(p) as f32))
         };
-        let deg = |get: fn(&Trace) -> &[f64]| rows(&runs, false, |r, i, _, _| get(&r.s.trace)[i].to_degrees() as f32);
         let mut c = Columns::new();
         keys(&mut c, &runs, false);
-        c.dense32("x_m", "m", v(&|r, i, pk| r.x(i, pk)))
+        c.dense32("x_m", "m", rows(&runs, false, |r, i, pk, _| r.x(i, pk) as f32))
             .dense32("h_m", "m", tr(|t| &t.h))
             .dense32("vx_mps", "m/s", tr(|t| &t.vx))
             .dense32("vz_mps", "m/s", tr(|t| &t.vz))
@@ -281,9 +280,13 @@ impl Builder<'_> {
             .dense32("cd", "1", tr(|t| &t.cd))
             .dense32("lift_n", "N", tr(|t| &t.lift))
             .dense32("drag_n", "N", tr(|t| &t.drag))
-            .dense32("lift_ratio", "1", v(&|r, i, _| r.s.trace.lift[i] / (r.aircraft.mass * crate::physics::G)))
-            .dense32("power_kw", "kW", v(&|r, i, _| r.m.drawn(r.s.trace.power[i]) / 1e3))
-            .dense32("rotor_power_kw", "kW", v(&|r, i, _| r.s.trace.power[i] / 1e3))
+            .dense32(
+                "lift_ratio",
+                "1",
+                steps(&runs, |t| &t.lift, |r, v| (v / (r.aircraft.mass * crate::physics::G)) as f32),
+            )
+            .dense32("power_kw", "kW", steps(&runs, |t| &t.power, |r, v| (r.m.drawn(v) / 1e3) as f32))
+            .dense32("rotor_power_kw", "kW", steps(&runs, |t| &t.power, |_, v| (v / 1e3) as f32))
             .dense32("imbalance_n", "N", tr(|t| &t.imbalance))
             // Null without a pack (NaN is written as null).
             .dense32("soc", "1", pack(|p| p.soc))
@@ -295,28 +298,28 @@ impl Builder<'_> {
                 "degC",
                 pack(|p| if p.temperature > 0.0 { p.temperature - 273.15 } else { f64::NAN }),
             )
-            .uint("flags", rows(&runs, false, |r, i, _, _| Some(r.s.trace.flags[i])));
+            .uint_dense("flags", rows(&runs, false, |r, i, _, _| r.s.trace.flags[i]));
         c
     }
 
     fn rotors(&self) -> Columns {
         let runs = self.runs();
-        let grp =
-            |get: fn(&GroupTrace, usize) -> f64| rows(&runs, true, |r, i, _, g| get(&r.s.trace.groups[g], i) as f32);
+        let grp = |get: fn(&GroupTrace) -> &[f64]| group_steps(&runs, get, |v| v as f32);
+        let kw = |get: fn(&GroupTrace) -> &[f64]| group_steps(&runs, get, |v| (v / 1e3) as f32);
         let mut c = Columns::new();
         keys(&mut c, &runs, true);
         c.category("group", rows(&runs, true, |r, _, _, g| r.aircraft.groups[g].name.as_str()))
             .category("role", rows(&runs, true, |r, _, _, g| role(r.aircraft.groups[g].role)))
-            .uint("count", rows(&runs, true, |r, _, _, g| Some(r.aircraft.groups[g].count as u32)))
-            .dense32("thrust_n", "N", grp(|t, i| t.thrust[i]))
-            .dense32("thrust_x_n", "N", grp(|t, i| t.thrust_x[i]))
-            .dense32("thrust_z_n", "N", grp(|t, i| t.thrust_z[i]))
-            .dense32("shaft_deg", "deg", grp(|t, i| t.shaft[i].to_degrees()))
-            .dense32("power_kw", "kW", grp(|t, i| t.total[i] / 1e3))
-            .dense32("induced_kw", "kW", grp(|t, i| t.induced[i] / 1e3))
-            .dense32("profile_kw", "kW", grp(|t, i| t.profile[i] / 1e3))
-            .dense32("motion_kw", "kW", grp(|t, i| t.motion[i] / 1e3))
-            .dense32("tip_speed_mps", "m/s", grp(|t, i| t.tip_speed[i]));
+            .uint_dense("count", rows(&runs, true, |r, _, _, g| r.aircraft.groups[g].count as u32))
+            .dense32("thrust_n", "N", grp(|t| &t.thrust))
+            .dense32("thrust_x_n", "N", grp(|t| &t.thrust_x))
+            .dense32("thrust_z_n", "N", grp(|t| &t.thrust_z))
+            .dense32("shaft_deg", "deg", group_steps(&runs, |t| &t.shaft, |v| v.to_degrees() as f32))
+            .dense32("power_kw", "kW", kw(|t| &t.total))
+            .dense32("induced_kw", "kW", kw(|t| &t.induced))
+            .dense32("profile_kw", "kW", kw(|t| &t.profile))
+            .dense32("motion_kw", "kW", kw(|t| &t.motion))
+            .dense32("tip_speed_mps", "m/s", grp(|t| &t.tip_speed));
         c
     }
 }
@@ -382,6 +385,38 @@ fn rows<'a, T>(runs: &[Run<'a>], groups: bool, f: impl Fn(&Run<'a>, usize, usize
         for j in 0..r.steps() {
             let (i, pk) = if r.cruise() { (0, j) } else { (j, j) };
             out.extend((0..per(r)).map(|g| f(r, i, pk, g)));
+        }
+    }
+    out
+}
+
+/// A per-step column from each run's trace values through `f` (run, value), slice by slice: a
+/// cruise's one step stands at both its ends.
+fn steps<'a>(runs: &[Run<'a>], get: impl Fn(&'a Trace) -> &'a [f64], f: impl Fn(&Run<'a>, f64) -> f32) -> Vec<f32> {
+    let mut out = Vec::with_capacity(runs.iter().map(Run::steps).sum());
+    for r in runs {
+        let values = get(&r.s.trace);
+        if r.cruise() {
+            let v = f(r, values[0]);
+            out.extend([v, v]);
+        } else {
+            out.extend(values.iter().map(|&v| f(r, v)));
+        }
+    }
+    out
+}
+
+/// A per-step x rotor-group column (rows step-major, as `rows` with groups) from each group's
+/// trace values through `f`.
+fn group_steps<'a>(runs: &[Run<'a>], get: impl Fn(&'a GroupTrace) -> &'a [f64], f: impl Fn(f64) -> f32) -> Vec<f32> {
+    let mut out = Vec::with_capacity(runs.iter().map(|r| r.steps() * r.s.trace.groups.len()).sum());
+    let mut columns: Vec<&[f64]> = Vec::new();
+    for r in runs {
+        columns.clear();
+        columns.extend(r.s.trace.groups.iter().map(&get));
+        for j in 0..r.steps() {
+            let i = if r.cruise() { 0 } else { j };
+            out.extend(columns.iter().map(|c| f(c[i])));
         }
     }
     out
