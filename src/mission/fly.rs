@@ -7,7 +7,7 @@ use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
 use crate::physics::rotor::OperatingPoint;
 use crate::physics::trim::{Allocator, Mode, Role, Trim};
-use crate::physics::wing::WingState;
+use crate::physics::wing::{Flow, WingState};
 use crate::physics::G;
 
 /// Step flags (a bit set).
@@ -197,9 +197,10 @@ fn step(
     let weight = m * G;
     // Eq. 16: rotors supply m a - (wing + fuselage) - weight; aero forces act at the CG.
     let need = |w: &WingState| [m * ax - w.force_x, m * az + weight - w.force_z, 0.0];
+    let flow = Flow::new(vx, vz);
     let (trim, wing) = match plan.attitude {
         Attitude::Fixed(p) => {
-            let wing = aircraft.wing.state(vx, vz, p, rho);
+            let wing = aircraft.wing.state_in(&flow, p, rho);
             let trim = match allocator {
                 Some(a) => a.trim(need(&wing)),
                 None => aircraft.layout.trim(modes, p, need(&wing)),
@@ -208,18 +209,17 @@ fn step(
         }
         Attitude::FlightPath { floor } => {
             // Along the flight path (level when at rest), never steeper nose-down than `floor`.
-            let gamma = if vx == 0.0 && vz == 0.0 { 0.0 } else { vz.atan2(vx) };
-            let p = gamma.max(floor);
-            let wing = aircraft.wing.state(vx, vz, p, rho);
+            let p = flow.gamma.max(floor);
+            let wing = aircraft.wing.state_in(&flow, p, rho);
             (aircraft.layout.trim(modes, p, need(&wing)), wing)
         }
         Attitude::WingBorne => {
-            let required = |pitch: f64| need(&aircraft.wing.state(vx, vz, pitch, rho));
+            let required = |pitch: f64| need(&aircraft.wing.state_in(&flow, pitch, rho));
             let trim = aircraft
                 .layout
                 .trim_pitch_free(modes, guess, 30f64.to_radians(), required)
                 .unwrap_or_else(|| aircraft.layout.trim(modes, guess, required(guess)));
-            let wing = aircraft.wing.state(vx, vz, trim.pitch, rho);
+            let wing = aircraft.wing.state_in(&flow, trim.pitch, rho);
             (trim, wing)
         }
     };

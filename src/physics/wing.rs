@@ -41,6 +41,33 @@ pub struct WingState {
     pub force_z: f64,
 }
 
+/// The flight path of an inertial velocity (vx, vz) in still air (Eqs. 10 and 12).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flow {
+    /// Flight-path angle gamma = atan2(vz, vx), rad (0 at rest).
+    pub gamma: f64,
+    /// V_net^2, m^2/s^2.
+    pub v2: f64,
+    /// V_net, m/s.
+    pub airspeed: f64,
+    /// sin and cos of gamma, straight from the velocity ((0, 1) at rest).
+    pub sin_gamma: f64,
+    pub cos_gamma: f64,
+}
+
+impl Flow {
+    /// Eq. 10 (gamma) and Eq. 12 (V_net) of a velocity.
+    pub fn new(vx: f64, vz: f64) -> Flow {
+        let v2 = vx * vx + vz * vz;
+        let airspeed = v2.sqrt();
+        if airspeed > 0.0 {
+            Flow { gamma: vz.atan2(vx), v2, airspeed, sin_gamma: vz / airspeed, cos_gamma: vx / airspeed }
+        } else {
+            Flow { gamma: 0.0, v2, airspeed, sin_gamma: 0.0, cos_gamma: 1.0 }
+        }
+    }
+}
+
 impl Wing {
     /// Induced-drag factor k = 1 / (pi e AR) (Eq. 15).
     pub fn k(&self) -> f64 {
@@ -74,16 +101,17 @@ impl Wing {
     }
 
     pub fn state(&self, vx: f64, vz: f64, theta: f64, rho: f64) -> WingState {
-        let gamma = vz.atan2(vx);
+        self.state_in(&Flow::new(vx, vz), theta, rho)
+    }
+
+    /// `state` in a flow already resolved (a step's velocity at several trial pitches).
+    pub fn state_in(&self, flow: &Flow, theta: f64, rho: f64) -> WingState {
+        let Flow { gamma, v2, airspeed, sin_gamma: sg, cos_gamma: cg } = *flow;
         let alpha = theta - gamma + self.incidence;
-        let v2 = vx * vx + vz * vz;
         let (cl, cd_section) = self.polar.coefficients(alpha);
         let cd = cd_section + self.cd_fuselage + self.k() * cl * cl;
         let qs = 0.5 * rho * v2 * self.area;
         let (lift, drag) = (qs * cl, qs * cd);
-        let airspeed = v2.sqrt();
-        // (sin, cos) of the flight-path angle straight from the velocity (atan2(0, 0) = 0 at rest).
-        let (sg, cg) = if airspeed > 0.0 { (vz / airspeed, vx / airspeed) } else { (0.0, 1.0) };
         WingState {
             gamma,
             alpha,
