@@ -27,31 +27,44 @@ pub struct Coded {
 }
 
 impl Coded {
-    /// Builds the column from runs of (value, rows); adjacent equal values merge, and a value is
-    /// looked up in the (small) dictionary only when it differs from the previous run's.
+    /// Builds the column from runs of (value, rows); adjacent equal values merge. A value is
+    /// usually the very text (same address) of an earlier run, found without comparing bytes.
     pub fn from_runs<'s>(runs: impl IntoIterator<Item = (&'s str, usize)>) -> Self {
         let mut c = Coded::default();
-        // The texts as given, by key: a value is usually the very text (same address) of an
-        // earlier row, found without comparing bytes.
         let mut seen: Vec<&str> = Vec::new();
         for (v, n) in runs {
             if n == 0 {
                 continue;
             }
-            let key = seen.iter().position(|d| std::ptr::eq(*d, v)).unwrap_or_else(|| {
-                seen.iter().position(|d| *d == v).unwrap_or_else(|| {
-                    seen.push(v);
-                    c.dict.push(v.to_string());
-                    seen.len() - 1
-                })
-            }) as u32;
-            let n = u32::try_from(n).expect("a run longer than 2^32 rows");
-            match c.runs.last_mut() {
-                Some((k, m)) if *k == key => *m += n,
-                _ => c.runs.push((key, n)),
-            }
+            let key = match seen.iter().position(|d| std::ptr::eq(*d, v)) {
+                Some(k) => k as u32,
+                None => {
+                    let k = c.key(v);
+                    if k as usize == seen.len() {
+                        seen.push(v);
+                    }
+                    k
+                }
+            };
+            c.push(key, u32::try_from(n).expect("a run longer than 2^32 rows"));
         }
         c
+    }
+
+    /// The key of a text, added to the dictionary if new.
+    pub fn key(&mut self, v: &str) -> u32 {
+        (self.dict.iter().position(|d| d == v).unwrap_or_else(|| {
+            self.dict.push(v.to_string());
+            self.dict.len() - 1
+        })) as u32
+    }
+
+    /// `n` more rows of `key`, merged with the last run when it has the same key.
+    pub fn push(&mut self, key: u32, n: u32) {
+        match self.runs.last_mut() {
+            Some((k, m)) if *k == key => *m += n,
+            _ => self.runs.push((key, n)),
+        }
     }
 
     /// Rows.

@@ -1,7 +1,7 @@
 //! A batch of named, unit-tagged columns written as one zstd Parquet file, atomically: the file
 //! is written under a temporary name in the same folder and renamed into place when complete.
 
-use super::coded::Coded;
+pub use super::coded::Coded;
 use arrow::array::{Array, ArrayRef, BooleanArray, Float32Array, Float64Array, StringArray, UInt32Array};
 use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
@@ -68,8 +68,13 @@ impl Columns {
 
     /// `category` from runs of equal values, (value, rows).
     pub fn category_runs<'s>(&mut self, name: &str, runs: impl IntoIterator<Item = (&'s str, usize)>) -> &mut Self {
+        self.coded(name, Coded::from_runs(runs))
+    }
+
+    /// `category` of a column already coded.
+    pub fn coded(&mut self, name: &str, coded: Coded) -> &mut Self {
         let data_type = DataType::Dictionary(Box::new(DataType::UInt32), Box::new(DataType::Utf8));
-        self.push(name, "", data_type, true, Data::Coded(Coded::from_runs(runs)));
+        self.push(name, "", data_type, true, Data::Coded(coded));
         self
     }
 

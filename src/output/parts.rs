@@ -2,7 +2,7 @@
 //! `<kind>/aircraft=<id>/part-<K>of<N>-<chunk>.parquet` (hive layout; the aircraft lives in the
 //! folder name). Long and tidy: one row per summary, segment, time step, or step x rotor group.
 
-use super::columns::Columns;
+use super::columns::{Coded, Columns};
 use crate::mission::evaluate::MissionResult;
 use crate::mission::fly::{flag, GroupTrace, SegmentResult, Trace};
 use crate::mission::plan::SegmentKind;
@@ -308,8 +308,8 @@ impl Builder<'_> {
         let kw = |get: fn(&GroupTrace) -> &[f64]| group_steps(&runs, get, |v| (v / 1e3) as f32);
         let mut c = Columns::new();
         keys(&mut c, &runs, true);
-        c.category("group", rows(&runs, true, |r, _, _, g| r.aircraft.groups[g].name.as_str()))
-            .category("role", rows(&runs, true, |r, _, _, g| role(r.aircraft.groups[g].role)))
+        c.coded("group", group_keys(&runs, |g| g.name.as_str()))
+            .coded("role", group_keys(&runs, |g| role(g.role)))
             .uint_dense("count", rows(&runs, true, |r, _, _, g| r.aircraft.groups[g].count as u32))
             .dense32("thrust_n", "N", grp(|t| &t.thrust))
             .dense32("thrust_x_n", "N", grp(|t| &t.thrust_x))
@@ -420,6 +420,23 @@ fn group_steps<'a>(runs: &[Run<'a>], get: impl Fn(&'a GroupTrace) -> &'a [f64], 
         }
     }
     out
+}
+
+/// A text column of step x group rows naming each row's group (`text`): the run's keys found
+/// once, then repeated for each step.
+fn group_keys<'a>(runs: &[Run<'a>], text: impl Fn(&'a crate::catalog::RotorGroup) -> &'a str) -> Coded {
+    let mut coded = Coded::default();
+    let mut keys = Vec::new();
+    for r in runs {
+        keys.clear();
+        keys.extend(r.aircraft.groups.iter().map(|g| coded.key(text(g))));
+        for _ in 0..r.steps() {
+            for &k in &keys {
+                coded.push(k, 1);
+            }
+        }
+    }
+    coded
 }
 
 /// The key columns of step rows (of step x group rows with `groups`): case, mission, landing,
