@@ -167,7 +167,13 @@ pub fn chunk(
     len: usize,
     level: i32,
 ) -> Result<(Bytes, ColumnCloseResult)> {
-    let runs = coded.slice(start, len);
+    let sliced;
+    let runs = if start == 0 && len == coded.rows() {
+        &coded.runs
+    } else {
+        sliced = coded.slice(start, len);
+        &sliced
+    };
     let mut dict_page = Vec::new();
     for v in &coded.dict {
         dict_page.extend_from_slice(&(v.len() as u32).to_le_bytes());
@@ -184,7 +190,7 @@ pub fn chunk(
     }
     let width = bit_width(coded.dict.len());
     data_page.push(width);
-    data_page.extend_from_slice(&hybrid(&runs, width));
+    data_page.extend_from_slice(&hybrid(runs, width));
 
     let compression = if dict_page.len().max(data_page.len()) > COMPRESS_ABOVE {
         Compression::ZSTD(parquet::basic::ZstdLevel::try_new(level)?)

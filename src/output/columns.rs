@@ -87,7 +87,8 @@ impl Columns {
 
     /// `dense`, for values already narrowed to 32 bits.
     pub fn dense32(&mut self, name: &str, unit: &str, narrow: Vec<f32>) -> &mut Self {
-        let array: Float32Array = if narrow.iter().all(|v| v.is_finite()) {
+        // A fold, not `all`: without the early exit the check vectorizes.
+        let array: Float32Array = if narrow.iter().fold(true, |ok, v| ok & v.is_finite()) {
             narrow.into()
         } else {
             narrow.into_iter().map(|v| v.is_finite().then_some(v)).collect()
