@@ -75,6 +75,17 @@ def check_run(run, printed):
     fleet = pl.scan_parquet(run / "fleet.parquet").collect()
     steps = pl.scan_parquet(run / "traces" / "**" / "*.parquet", hive_partitioning=True).select(pl.len()).collect().item()
     check(steps == sum(n for _, n in traces), f"{run}: polars and DuckDB count the same steps")
+    # The per-step keys are Parquet dictionaries, read by polars as categoricals: the README's
+    # advice (cast to text to join them with the summary's keys) works.
+    keys = ["aircraft", "case", "mission", "landing"]
+    flown = (pl.scan_parquet(run / "traces" / "**" / "*.parquet", hive_partitioning=True)
+               .with_columns(pl.col("case", "mission", "landing").cast(pl.String))
+               .group_by(keys).agg(pl.col("power_kw").max().alias("trace_peak_kw"))
+               .collect())
+    peak = flown.join(pl.read_parquet(run / "summary.parquet").select(keys + ["peak_power_kw"]), on=keys)
+    check(peak.height == flown.height > 0, f"{run}: every traced mission joins its summary row ({peak.height} of {flown.height})")
+    check(((peak["trace_peak_kw"] - peak["peak_power_kw"]).abs() <= 1e-3 * peak["peak_power_kw"].abs() + 1e-3).all(),
+          f"{run}: each mission's peak power is its traces' largest")
     meta = pl.read_parquet_metadata(run / "fleet.parquet")
     check("range_km=km" in meta.get("evtol.units", ""), f"{run}: units in the key-value metadata")
     check(len(meta.get("evtol.pipeline_sha256", "")) == 64, f"{run}: pipeline hash in the metadata")
