@@ -62,7 +62,7 @@ impl Coded {
     /// `n` more rows of `key`, merged with the last run when it has the same key.
     pub fn push(&mut self, key: u32, n: u32) {
         match self.runs.last_mut() {
-            Some((k, m)) if *k == key => *m += n,
+            Some((k, m)) if *k == key && m.checked_add(n).is_some() => *m += n,
             _ => self.runs.push((key, n)),
         }
     }
@@ -167,8 +167,23 @@ pub fn chunk(
     len: usize,
     level: i32,
 ) -> Result<(Bytes, ColumnCloseResult)> {
+    // Written for the flat, nullable columns `Columns` makes, whose rows the caller counts.
+    if descr.max_def_level() != 1 || descr.max_rep_level() != 0 {
+        return Err(parquet::errors::ParquetError::General(format!(
+            "coded column {}: only a flat nullable column can be written from runs",
+            descr.path()
+        )));
+    }
+    let rows = coded.rows();
+    if start + len > rows {
+        return Err(parquet::errors::ParquetError::General(format!(
+            "coded column {}: rows {start}..{} asked of {rows}",
+            descr.path(),
+            start + len
+        )));
+    }
     let sliced;
-    let runs = if start == 0 && len == coded.rows() {
+    let runs = if start == 0 && len == rows {
         &coded.runs
     } else {
         sliced = coded.slice(start, len);
@@ -179,15 +194,13 @@ pub fn chunk(
         dict_page.extend_from_slice(&(v.len() as u32).to_le_bytes());
         dict_page.extend_from_slice(v.as_bytes());
     }
+    // Every row is defined: one run of `len` ones at 1 bit, after its length in 4 bytes.
     let mut data_page = Vec::new();
-    if descr.max_def_level() > 0 {
-        // Every row is defined: one run of `len` ones at 1 bit, after its length in 4 bytes.
-        let mut levels = Vec::new();
-        varint(&mut levels, (len as u64) << 1);
-        levels.push(1);
-        data_page.extend_from_slice(&(levels.len() as u32).to_le_bytes());
-        data_page.extend_from_slice(&levels);
-    }
+    let mut levels = Vec::new();
+    varint(&mut levels, (len as u64) << 1);
+    levels.push(1);
+    data_page.extend_from_slice(&(levels.len() as u32).to_le_bytes());
+    data_page.extend_from_slice(&levels);
     let width = bit_width(coded.dict.len());
     data_page.push(width);
     data_page.extend_from_slice(&hybrid(runs, width));
@@ -388,6 +401,15 @@ mod tests {
         };
         assert_eq!(texts("case"), case);
         assert_eq!(texts("group"), group);
+    }
+
+    /// Columns of unequal lengths are refused, as an Arrow record batch refused them.
+    #[test]
+    fn a_coded_column_of_another_length_is_an_error_not_a_file() {
+        let mut c = crate::output::columns::Columns::new();
+        c.category_runs("case", [("a", 10)]).dense("t_s", "s", vec![0.0; 9]);
+        let e = c.encode(&[], 1).unwrap_err().to_string();
+        assert!(e.contains("t_s has 9 rows, the first 10"), "{e}");
     }
 
     #[test]

@@ -218,6 +218,10 @@ impl Columns {
         // A flat schema: column i is leaf i.
         let leaves: Vec<_> = (0..self.fields.len()).map(|i| file.schema_descr().column(i)).collect();
         let rows = self.rows();
+        // What RecordBatch::try_new checked: every column as long as the first.
+        if let Some((f, d)) = self.fields.iter().zip(&self.data).find(|(_, d)| d.len() != rows) {
+            return Err(std::io::Error::other(format!("column {} has {} rows, the first {rows}", f.name(), d.len())));
+        }
         let groups: Vec<(usize, usize)> =
             (0..rows).step_by(ROW_GROUP_ROWS).map(|start| (start, ROW_GROUP_ROWS.min(rows - start))).collect();
         let encoded: Vec<Vec<Chunk>> = groups
