@@ -153,9 +153,9 @@ pub fn hybrid(runs: &[(u32, u32)], width: u8) -> Vec<u8> {
     out
 }
 
-/// Pages above this size are compressed (zstd at `level`): a key alternating row by row (a rotor
-/// group) bit-packs to a quarter byte a row, which zstd shrinks a hundredfold; a segment's keys
-/// take a few bytes, left as they are.
+/// Pages above this size are compressed, in a file that is (zstd at its `level`; None: the file is
+/// uncompressed): a key alternating row by row (a rotor group) bit-packs to a quarter byte a
+/// row, which zstd shrinks a hundredfold; a segment's keys take a few bytes, left as they are.
 const COMPRESS_ABOVE: usize = 4096;
 
 /// The column chunk of rows `start..start + len` of `coded`, with its offset index, ready for
@@ -165,7 +165,7 @@ pub fn chunk(
     coded: &Coded,
     start: usize,
     len: usize,
-    level: i32,
+    level: Option<i32>,
 ) -> Result<(Bytes, ColumnCloseResult)> {
     // Written for the flat, nullable columns `Columns` makes, whose rows the caller counts.
     if descr.max_def_level() != 1 || descr.max_rep_level() != 0 {
@@ -205,16 +205,16 @@ pub fn chunk(
     data_page.push(width);
     data_page.extend_from_slice(&hybrid(runs, width));
 
-    let compression = if dict_page.len().max(data_page.len()) > COMPRESS_ABOVE {
-        Compression::ZSTD(parquet::basic::ZstdLevel::try_new(level)?)
-    } else {
-        Compression::UNCOMPRESSED
+    let level = level.filter(|_| dict_page.len().max(data_page.len()) > COMPRESS_ABOVE);
+    let compression = match level {
+        Some(l) => Compression::ZSTD(parquet::basic::ZstdLevel::try_new(l)?),
+        None => Compression::UNCOMPRESSED,
     };
     let pack = |page: Vec<u8>| -> Result<Bytes> {
-        Ok(Bytes::from(match compression {
-            Compression::UNCOMPRESSED => page,
-            _ => {
-                zstd::bulk::compress(&page, level).map_err(|e| parquet::errors::ParquetError::External(Box::new(e)))?
+        Ok(Bytes::from(match level {
+            None => page,
+            Some(l) => {
+                zstd::bulk::compress(&page, l).map_err(|e| parquet::errors::ParquetError::External(Box::new(e)))?
             }
         }))
     };
@@ -363,11 +363,9 @@ mod tests {
         let case_runs: Vec<(&str, usize)> = (0..rows / 7_500).map(|i| (cases[i % 40].as_str(), 7_500)).collect();
         let groups = ["front", "rear", "pusher"];
         let mut c = crate::output::columns::Columns::new();
-        c.category_runs("case", case_runs.iter().copied()).category("group", (0..rows).map(|i| groups[i % 3])).dense(
-            "t_s",
-            "s",
-            (0..rows).map(|i| i as f64 * 0.1).collect(),
-        );
+        c.category_runs("case", case_runs.iter().copied())
+            .category_runs("group", (0..rows).map(|i| (groups[i % 3], 1)))
+            .dense("t_s", "s", (0..rows).map(|i| i as f64 * 0.1).collect());
         let bytes = Bytes::from(c.encode(&[], 1).unwrap());
 
         let options =

@@ -60,18 +60,14 @@ impl Columns {
         self
     }
 
-    /// A text column of few distinct values (keys of per-step rows), held as runs of equal
-    /// values and written as a Parquet dictionary (read back as a dictionary of texts).
-    pub fn category<'s>(&mut self, name: &str, values: impl IntoIterator<Item = &'s str>) -> &mut Self {
-        self.category_runs(name, values.into_iter().map(|v| (v, 1)))
-    }
-
-    /// `category` from runs of equal values, (value, rows).
+    /// A text column of few distinct values (keys of per-step rows) from runs of equal values,
+    /// (value, rows), held as runs and written as a Parquet dictionary (read back as a
+    /// dictionary of texts).
     pub fn category_runs<'s>(&mut self, name: &str, runs: impl IntoIterator<Item = (&'s str, usize)>) -> &mut Self {
         self.coded(name, Coded::from_runs(runs))
     }
 
-    /// `category` of a column already coded.
+    /// `category_runs` of a column already coded.
     pub fn coded(&mut self, name: &str, coded: Coded) -> &mut Self {
         let data_type = DataType::Dictionary(Box::new(DataType::UInt32), Box::new(DataType::Utf8));
         self.push(name, "", data_type, true, Data::Coded(coded));
@@ -142,8 +138,15 @@ impl Columns {
         Arc::new(Schema::new(self.fields.clone()).with_metadata(meta))
     }
 
-    /// Writer settings: zstd (none below `SMALL_ROWS` rows); dictionaries for summary text columns only (floats do not repeat);
-    /// floats byte-stream-split, which lets zstd see the slowly varying exponent bytes together.
+    /// The zstd level of the file's columns, coded ones included: none below `SMALL_ROWS` rows.
+    fn zstd_level(&self, level: i32) -> Option<i32> {
+        (self.rows() >= SMALL_ROWS).then_some(level)
+    }
+
+    /// Writer settings: zstd (none below `SMALL_ROWS` rows); dictionaries for text columns
+    /// (the per-step keys' built from their runs, `coded::chunk`), none for floats (they do not
+    /// repeat); floats byte-stream-split, which lets zstd see the slowly varying exponent bytes
+    /// together.
     fn properties(&self, level: i32, metadata: &[(String, String)]) -> std::io::Result<WriterProperties> {
         // The run's provenance and the units as the file's own key-value metadata, where
         // DuckDB's parquet_kv_metadata and polars read them (the Arrow schema carries them too).
@@ -152,10 +155,9 @@ impl Columns {
         kv.push(KeyValue::new("evtol.units".into(), self.units()));
         let mut b = WriterProperties::builder()
             .set_key_value_metadata(Some(kv))
-            .set_compression(if self.rows() < SMALL_ROWS {
-                Compression::UNCOMPRESSED
-            } else {
-                Compression::ZSTD(ZstdLevel::try_new(level).map_err(std::io::Error::other)?)
+            .set_compression(match self.zstd_level(level) {
+                None => Compression::UNCOMPRESSED,
+                Some(l) => Compression::ZSTD(ZstdLevel::try_new(l).map_err(std::io::Error::other)?),
             })
             .set_dictionary_enabled(false)
             .set_max_row_group_row_count(Some(ROW_GROUP_ROWS));
@@ -222,6 +224,7 @@ impl Columns {
         if let Some((f, d)) = self.fields.iter().zip(&self.data).find(|(_, d)| d.len() != rows) {
             return Err(std::io::Error::other(format!("column {} has {} rows, the first {rows}", f.name(), d.len())));
         }
+        let compressed = self.zstd_level(level);
         let groups: Vec<(usize, usize)> =
             (0..rows).step_by(ROW_GROUP_ROWS).map(|start| (start, ROW_GROUP_ROWS.min(rows - start))).collect();
         let encoded: Vec<Vec<Chunk>> = groups
@@ -240,7 +243,7 @@ impl Columns {
                             Ok(Chunk::Arrow(w.close()?))
                         }
                         Data::Coded(coded) => {
-                            let (bytes, close) = super::coded::chunk(leaf.clone(), coded, start, len, level)?;
+                            let (bytes, close) = super::coded::chunk(leaf.clone(), coded, start, len, compressed)?;
                             Ok(Chunk::Coded(bytes, close))
                         }
                     })
