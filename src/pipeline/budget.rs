@@ -137,7 +137,7 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
             .and_then(|(_, v)| v.as_num())
             .unwrap_or(plan.params.dt_s)
     };
-    if let Some(finest) = cases.iter().min_by(|a, b| dt(a).total_cmp(&dt(b))) {
+    if let Some((_, finest)) = cases.iter().map(|c| (dt(c), c)).min_by(|a, b| a.0.total_cmp(&b.0)) {
         sets.push(plan.assignments(finest).into_iter().filter(|(p, _)| variants::is_mission(p)).collect());
     }
     // Per aircraft of the run: its landings and rotor groups, from its file.
