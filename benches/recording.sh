@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Wall time, peak resident memory and file size of a `--rerun` recording of fleet-sweep's traced
-# cases at 100, 400 and 1,200 cases, against the same run without a recording (README,
-# "Recordings"). A timed release run, not a test: run it on a quiet machine.
+# cases at 100, 400 and 1,200 cases, against the same run without a recording
+# (docs/performance.md, "Recordings"). A timed release run, not a test: run it on a quiet machine.
 #   EVTOL=path/to/evtol bash benches/recording.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."

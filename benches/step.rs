@@ -4,9 +4,10 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use evtol_mission::catalog;
 use evtol_mission::mission::evaluate::{evaluate, Settings};
-use evtol_mission::mission::fly::fly_segment;
-use evtol_mission::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
+use evtol_mission::mission::fly::{fly_segment, Keep, Stepping};
+use evtol_mission::mission::plan::MissionParams;
 use evtol_mission::physics::atmosphere::Atmosphere;
+use evtol_mission::vocab::{Landing, Mission, SegmentKind};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -20,12 +21,25 @@ fn steps(c: &mut Criterion) {
         let mut g = c.benchmark_group(format!("step/{id}"));
         g.throughput(Throughput::Elements(n));
         g.bench_function("transition_climb", |b| {
-            b.iter(|| black_box(fly_segment(&a, climb, Atmosphere::PaperConstant, params.dt_s, false).energy))
+            b.iter(|| {
+                black_box(
+                    fly_segment(&a, climb, Atmosphere::PaperConstant, Stepping::Fixed(params.dt_s), Keep::Totals)
+                        .energy,
+                )
+            })
         });
         g.bench_function("transition_climb_traced", |b| {
             b.iter_batched(
                 || (),
-                |_| black_box(fly_segment(&a, climb, Atmosphere::PaperConstant, params.dt_s, true)),
+                |_| {
+                    black_box(fly_segment(
+                        &a,
+                        climb,
+                        Atmosphere::PaperConstant,
+                        Stepping::Fixed(params.dt_s),
+                        Keep::Everything,
+                    ))
+                },
                 BatchSize::SmallInput,
             )
         });

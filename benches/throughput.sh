@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Throughput of fleet-sweep's 1,200 cases (README, "Performance"): with full traces on 2 threads
+# Throughput of fleet-sweep's 1,200 cases (docs/performance.md): with full traces on 2 threads
 # and on 1 (every step at 0.1 s), without traces (steps sized by the file's `tolerance = 1e-4`),
 # and without traces at the fixed 0.1 s step (the tolerance taken out); each timed
 # RUNS times (default 3), as wall time, cases/s and peak resident memory. A timed release run,

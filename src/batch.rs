@@ -1,14 +1,16 @@
 //! The batch job: a plan's cases (or one shard of them) evaluated chunk by chunk, each chunk
 //! written as part files by a writer thread while the next is computed, then a manifest, then
-//! (for a whole run) the polars aggregation. A whole run is staged in a hidden folder and moved
-//! into place only when complete, so a run killed at any moment leaves the previous outputs whole.
+//! (for a whole run) the study's consolidation. A whole run is staged in a hidden folder and
+//! moved into place only when complete, so a run killed at any moment leaves the previous
+//! outputs whole. Drives any study the same way; names none.
 
-use crate::output::manifest::Manifest;
-use crate::output::parts::PartWriter;
-use crate::output::place::{self, Staging};
-use crate::pipeline::file::Study as Kind;
-use crate::pipeline::Plan;
-use crate::study::Study;
+use crate::output::record::Recording;
+use crate::output::write::atomic;
+use crate::output::write::manifest::{Manifest, Part, DIR as MANIFESTS};
+use crate::output::write::parts::{self, Encoded, PartWriter};
+use crate::output::write::place::{self, Layout, Staging};
+use crate::pipeline::{Case, Plan};
+use crate::study::{Choice, Study, Visitor};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -25,7 +27,7 @@ pub struct Options {
     /// Record the traces for the rerun viewer into this file.
     pub rerun: Option<PathBuf>,
     /// Which cases the recording holds (all, up to `select::RECORD_ALL_MAX`, without one).
-    pub rerun_select: Option<crate::output::select::Selection>,
+    pub rerun_select: Option<crate::output::present::select::Selection>,
     /// Replace `out` even when it is not an evtol output folder.
     pub force: bool,
 }
@@ -48,6 +50,217 @@ pub struct Report {
 
 /// Failed cases named in a report, at most.
 pub const FAILURES_SHOWN: usize = 20;
+
+/// Runs a plan (or a shard of it) into `opts.out`, with the study it chose.
+pub fn run(plan: &Plan, study: &Choice, opts: &Options) -> Result<Report, String> {
+    struct Runner<'a> {
+        plan: &'a Plan,
+        choice: &'a Choice,
+        opts: &'a Options,
+        report: Option<Result<Report, String>>,
+    }
+    impl Visitor for Runner<'_> {
+        fn visit<S: Study>(&mut self) {
+            if S::NAME == self.choice.name {
+                self.report = Some(self.choice.load::<S>().and_then(|s| run_study(self.plan, self.opts, &s)));
+            }
+        }
+    }
+    let mut r = Runner { plan, choice: study, opts, report: None };
+    crate::study::each(&mut r);
+    r.report.unwrap_or_else(|| Err(format!("no study {:?}", study.name)))
+}
+
+/// Runs any study: its cases (or one shard of them) evaluated chunk by chunk, each chunk's
+/// tables written as parts while the next is computed, a manifest, and for a whole run the
+/// study's consolidation and figures, staged and swapped into place.
+pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Report, String> {
+    let started = Instant::now();
+    let layout = crate::study::layout();
+    let (k, n) = opts.shard.unwrap_or((1, 1));
+    if k == 0 || k > n {
+        return Err(format!("--shard {k}/{n}: K must be within 1..=N"));
+    }
+    // Before anything is computed: where the run goes, and that nothing foreign is there.
+    let out = place::resolve_out(&opts.out, opts.force, &layout)?;
+    let cases = plan.shard(k, n);
+    study.check(plan, cases.len())?;
+    let records = study.flown(&[]).is_some();
+    let mut recording = Recording::open(
+        opts.rerun.as_deref(),
+        opts.rerun_select.as_ref(),
+        cases.len(),
+        opts.shard.is_some(),
+        S::NAME,
+        records,
+    )?;
+    let staging = opts.shard.is_none().then(|| Staging::create(&out)).transpose()?;
+    let dir = prepare(plan, &out, staging.as_ref(), (k, n), &layout)?;
+    let manifest = Manifest::of(plan, S::NAME, (k, n));
+
+    // The chunk loop: each observer owns one job.
+    let mut progress = Progress::new(cases.len(), opts.quiet, opts.verbose);
+    let mut failures = Failures::new(opts.verbose);
+    let mut kept = Vec::new();
+    let keeps = study.keeps(plan);
+    let parts = write_parts(plan, study, &dir, (k, n), &manifest.metadata(""), &cases, |chunk| {
+        failures.observe(study, chunk);
+        progress.advance(chunk.len(), failures.count);
+        if atomic::interrupted() {
+            return Err("interrupted".into());
+        }
+        if let Some(flown) = study.flown(chunk) {
+            recording.observe(&flown)?;
+        }
+        if keeps {
+            kept.extend_from_slice(chunk);
+        }
+        Ok(())
+    });
+    progress.finish();
+    // On an error the staging folder goes with `staging`.
+    let parts = parts?;
+    Manifest { cases: cases.len(), failed: failures.count, parts, ..manifest }
+        .write(&dir)
+        .map_err(|e| format!("{}: cannot write manifest: {e}", dir.display()))?;
+
+    let table = match &staging {
+        Some(s) => Some(finish_whole(plan, study, s, &out, &kept, &mut recording)?),
+        None => None,
+    };
+    drop(staging);
+    Ok(Report {
+        cases: cases.len(),
+        failed: failures.count,
+        elapsed: started.elapsed(),
+        table,
+        failures: failures.shown,
+        plots: if opts.shard.is_none() { list_plots(&out.join("plots")) } else { Vec::new() },
+        recording: recording.finish()?,
+    })
+}
+
+/// The folder the parts go to, marked as evtol's: the staging of a whole run, or `out` itself
+/// for a shard (cleared of what it would otherwise mix with).
+fn prepare(
+    plan: &Plan,
+    out: &Path,
+    staging: Option<&Staging>,
+    (k, n): (usize, usize),
+    layout: &Layout,
+) -> Result<PathBuf, String> {
+    match staging {
+        Some(s) => {
+            place::write_marker(&s.dir, &plan.name).map_err(|e| format!("{}: {e}", s.dir.display()))?;
+            Ok(s.dir.clone())
+        }
+        None => {
+            let fail = |e: std::io::Error| format!("{}: cannot prepare the shard's folder: {e}", out.display());
+            place::write_marker(out, &plan.name).map_err(fail)?;
+            // An earlier whole run's consolidated files would be stale beside the new parts.
+            place::remove_aggregates(out, layout).map_err(fail)?;
+            clean_for_shard(out, k, n, layout).map_err(fail)?;
+            Ok(out.to_path_buf())
+        }
+    }
+}
+
+/// Evaluates `cases` chunk by chunk (`Plan::run`), hands each chunk to `observe`, and writes its
+/// parts on a writer thread while the next chunk is computed: the parts written, or the first
+/// error of the observer, the encoder or the writer.
+fn write_parts<S: Study>(
+    plan: &Plan,
+    study: &S,
+    dir: &Path,
+    shard: (usize, usize),
+    meta: &[(String, String)],
+    cases: &[&Case],
+    mut observe: impl FnMut(&[S::Outcome]) -> Result<(), String>,
+) -> Result<Vec<Part>, String> {
+    // Rendezvous: one chunk is written while the next is encoded and the one after computed.
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Encoded>>(0);
+    std::thread::scope(|s| {
+        let writer = s.spawn(move || -> Result<Vec<Part>, String> {
+            let mut w = PartWriter::new(dir, shard);
+            for chunk in rx {
+                w.write_chunk(chunk).map_err(|e| format!("{}: cannot write parts: {e}", dir.display()))?;
+            }
+            Ok(w.written)
+        });
+        let mut side_error: Option<String> = None;
+        let sent = plan.run(
+            cases,
+            |c| study.evaluate(plan, c),
+            |chunk| encode(plan, study, chunk, meta),
+            |chunk, encoded| {
+                let step = observe(&chunk).and_then(|()| encoded);
+                match step {
+                    Ok(parts) => tx.send(parts).map_err(|_| ()),
+                    Err(e) => {
+                        side_error.get_or_insert(e);
+                        Err(())
+                    }
+                }
+            },
+        );
+        drop(tx);
+        let written = writer.join().map_err(|_| "the writer thread panicked".to_string())?;
+        match (sent, written) {
+            (_, Err(e)) => Err(e),
+            (Err(()), Ok(_)) => Err(side_error.take().unwrap_or_else(|| "the writer stopped early".into())),
+            (Ok(()), Ok(parts)) => Ok(parts),
+        }
+    })
+}
+
+/// A chunk's tables, per aircraft in the chunk's order, built and encoded on the pool.
+fn encode<S: Study>(
+    plan: &Plan,
+    study: &S,
+    chunk: &[S::Outcome],
+    meta: &[(String, String)],
+) -> Result<Vec<Encoded>, String> {
+    use rayon::prelude::*;
+    let mut ids: Vec<&str> = Vec::new();
+    for o in chunk {
+        let id = study.ids(o).0;
+        if !ids.contains(&id) {
+            ids.push(id);
+        }
+    }
+    let tables = ids
+        .par_iter()
+        .map(|id| {
+            let of: Vec<&S::Outcome> = chunk.iter().filter(|o| study.ids(o).0 == *id).collect();
+            (id.to_string(), study.tables(plan, &of))
+        })
+        .collect();
+    parts::encode(tables, meta).map_err(|e| format!("cannot encode parts: {e}"))
+}
+
+/// A whole run's last stage: the study's consolidation and figures, the cases the recording
+/// ranks from the fleet flown again and recorded, and the swap into place. The terminal's table.
+fn finish_whole<S: Study>(
+    plan: &Plan,
+    study: &S,
+    staging: &Staging,
+    out: &Path,
+    kept: &[S::Outcome],
+    recording: &mut Recording,
+) -> Result<String, String> {
+    let dir = &staging.dir;
+    let consolidated = S::consolidate(dir)?;
+    let table = study.finish(plan, dir, kept)?.unwrap_or(consolidated);
+    let ids = recording.ranked(dir)?;
+    if !ids.is_empty() {
+        use rayon::prelude::*;
+        let again: Vec<&Case> = plan.cases.iter().filter(|c| ids.contains(&c.id)).collect();
+        let flown: Vec<S::Outcome> = again.par_iter().map(|c| study.evaluate(plan, c)).collect();
+        recording.add_ranked(&study.flown(&flown).unwrap_or_default())?;
+    }
+    staging.swap_into_place(out)?;
+    Ok(table)
+}
 
 /// Reports progress: a bar on a terminal, a log line every few seconds elsewhere.
 struct Progress {
@@ -100,12 +313,41 @@ impl Progress {
     }
 }
 
+/// The failed cases: counted, the first `FAILURES_SHOWN` kept for the report, each logged with
+/// `-v`. The study says why a case failed.
+struct Failures {
+    verbose: bool,
+    count: usize,
+    shown: Vec<String>,
+}
+
+impl Failures {
+    fn new(verbose: bool) -> Self {
+        Failures { verbose, count: 0, shown: Vec::new() }
+    }
+
+    fn observe<S: Study>(&mut self, study: &S, chunk: &[S::Outcome]) {
+        for o in chunk {
+            let Some(why) = study.failure(o) else { continue };
+            self.count += 1;
+            let (id, case) = study.ids(o);
+            let line = format!("case {case} ({id}): {why}");
+            if self.verbose {
+                eprintln!("evtol: {line}");
+            }
+            if self.shown.len() < FAILURES_SHOWN {
+                self.shown.push(line);
+            }
+        }
+    }
+}
+
 /// Removes what an earlier run left that this shard would otherwise mix with: its own earlier
 /// parts, and parts and manifests of runs split into another number of shards.
-fn clean_for_shard(dir: &Path, k: usize, n: usize) -> std::io::Result<()> {
+fn clean_for_shard(dir: &Path, k: usize, n: usize, layout: &Layout) -> std::io::Result<()> {
     let keep_other_shards = format!("of{n}-");
     let own = format!("part-{k}of{n}-");
-    for kind in crate::output::parts::KINDS {
+    for kind in &layout.kinds {
         let Ok(folders) = std::fs::read_dir(dir.join(kind)) else { continue };
         for f in folders.filter_map(|e| e.ok()) {
             for p in std::fs::read_dir(f.path())?.filter_map(|e| e.ok()) {
@@ -116,7 +358,7 @@ fn clean_for_shard(dir: &Path, k: usize, n: usize) -> std::io::Result<()> {
             }
         }
     }
-    if let Ok(ms) = std::fs::read_dir(dir.join(crate::output::manifest::DIR)) {
+    if let Ok(ms) = std::fs::read_dir(dir.join(MANIFESTS)) {
         for m in ms.filter_map(|e| e.ok()) {
             let name = m.file_name().to_string_lossy().to_string();
             // Only finished manifests (`shard-KofN.toml`): another shard's temporary file is not ours.
@@ -127,279 +369,6 @@ fn clean_for_shard(dir: &Path, k: usize, n: usize) -> std::io::Result<()> {
         }
     }
     Ok(())
-}
-
-/// Runs a plan (or a shard of it) into `opts.out`, with the study it names.
-pub fn run(plan: &Plan, opts: &Options) -> Result<Report, String> {
-    match plan.study {
-        Kind::Missions => run_study(plan, opts, &crate::study::mission::Missions),
-        Kind::Tilt => run_study(plan, opts, &crate::study::tilt::Tilt),
-        Kind::Oei => run_study(plan, opts, &crate::study::oei::Oei),
-        Kind::OptimalTransition => run_study(plan, opts, &crate::study::optimal::Optimal),
-    }
-}
-
-/// Runs any study: its cases (or one shard of them) evaluated chunk by chunk, each chunk's
-/// tables written as parts while the next is computed, a manifest, and for a whole run the
-/// study's consolidation and figures, staged and swapped into place.
-pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Report, String> {
-    let started = Instant::now();
-    let (k, n) = opts.shard.unwrap_or((1, 1));
-    if k == 0 || k > n {
-        return Err(format!("--shard {k}/{n}: K must be within 1..=N"));
-    }
-    // Before anything is computed: where the run goes, and that nothing foreign is there.
-    let out = place::resolve_out(&opts.out, opts.force)?;
-    let cases = plan.shard(k, n);
-    study.check(plan, cases.len())?;
-    if opts.rerun.is_some() {
-        match &opts.rerun_select {
-            None if cases.len() > crate::output::select::RECORD_ALL_MAX => {
-                return Err(format!(
-                    "--rerun records every case only up to {}; this run has {}: choose with --rerun-select \
-                     (ids or globs, failed, best:N:COLUMN, worst:N:COLUMN)",
-                    crate::output::select::RECORD_ALL_MAX,
-                    cases.len()
-                ))
-            }
-            Some(s) if s.ranks() && opts.shard.is_some() => {
-                return Err("--rerun-select best:/worst: ranks the whole fleet: not with --shard".into())
-            }
-            _ => {}
-        }
-    }
-    #[cfg(feature = "rerun")]
-    let mut recorded: std::collections::BTreeSet<String> = Default::default();
-    #[cfg(feature = "rerun")]
-    let mut recorder = match &opts.rerun {
-        Some(_) if study.recordable(&[]).is_none() => {
-            return Err(format!("the {} study flies no missions to record (--rerun)", study.kind().name()))
-        }
-        Some(p) => Some(crate::output::record::Recorder::create(p)?),
-        None => None,
-    };
-    #[cfg(not(feature = "rerun"))]
-    if opts.rerun.is_some() {
-        return Err("this build has no rerun support (cargo feature `rerun`)".into());
-    }
-    let mut kept: Vec<S::Outcome> = Vec::new();
-    let mut side_error: Option<String> = None;
-    let staging = match opts.shard {
-        Some(_) => None,
-        None => Some(Staging::create(&out)?),
-    };
-    let dir = match &staging {
-        None => {
-            let fail = |e: std::io::Error| format!("{}: cannot prepare the shard's folder: {e}", out.display());
-            place::write_marker(&out, &plan.name).map_err(fail)?;
-            // An earlier whole run's consolidated files would be stale beside the new parts.
-            place::remove_aggregates(&out).map_err(fail)?;
-            clean_for_shard(&out, k, n).map_err(fail)?;
-            out.clone()
-        }
-        Some(s) => {
-            place::write_marker(&s.dir, &plan.name).map_err(|e| format!("{}: {e}", s.dir.display()))?;
-            s.dir.clone()
-        }
-    };
-    let manifest = |parts: Vec<crate::output::manifest::Part>, cases: usize, failed: usize| Manifest {
-        study: study.kind().name().into(),
-        shard: k,
-        shards: n,
-        run: plan.name.clone(),
-        version: env!("CARGO_PKG_VERSION").into(),
-        // The file name only: shards started from another folder still aggregate to the same bytes.
-        pipeline: plan
-            .path
-            .file_name()
-            .map_or_else(|| plan.path.display().to_string(), |n| n.to_string_lossy().to_string()),
-        pipeline_sha256: plan.sha256.clone(),
-        catalog_sha256: plan.catalog_hashes(),
-        settings: settings(plan),
-        cases,
-        failed,
-        parts,
-    };
-    let meta = manifest(Vec::new(), 0, 0).metadata("");
-
-    let mut progress = Progress::new(cases.len(), opts.quiet, opts.verbose);
-    // Rendezvous: one chunk is written while the next is encoded and the one after computed.
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<crate::output::parts::Encoded>>(0);
-    let writer_dir = dir.clone();
-    let keeps = study.keeps(plan);
-    // A chunk's tables, per aircraft in the chunk's order, built and encoded on the pool.
-    let encode = |chunk: &[S::Outcome]| -> Result<Vec<crate::output::parts::Encoded>, String> {
-        use rayon::prelude::*;
-        let mut ids: Vec<&str> = Vec::new();
-        for o in chunk {
-            let id = study.ids(o).0;
-            if !ids.contains(&id) {
-                ids.push(id);
-            }
-        }
-        let tables = ids
-            .par_iter()
-            .map(|id| {
-                let of: Vec<&S::Outcome> = chunk.iter().filter(|o| study.ids(o).0 == *id).collect();
-                (id.to_string(), study.tables(plan, &of))
-            })
-            .collect();
-        crate::output::parts::encode(tables, &meta).map_err(|e| format!("cannot encode parts: {e}"))
-    };
-    let result = std::thread::scope(|s| {
-        let writer = s.spawn(move || -> Result<Vec<crate::output::manifest::Part>, String> {
-            let mut w = PartWriter::new(&writer_dir, (k, n));
-            for chunk in rx {
-                w.write_chunk(chunk).map_err(|e| format!("{}: cannot write parts: {e}", writer_dir.display()))?;
-            }
-            Ok(w.written)
-        });
-        let mut failed_cases = 0;
-        let mut failures = Vec::new();
-        let sent = plan.run(
-            &cases,
-            |c| study.evaluate(plan, c),
-            encode,
-            |chunk, encoded| {
-                for o in &chunk {
-                    let Some(why) = study.failure(o) else { continue };
-                    failed_cases += 1;
-                    let (id, case) = study.ids(o);
-                    let line = format!("case {case} ({id}): {why}");
-                    if opts.verbose {
-                        eprintln!("evtol: {line}");
-                    }
-                    if failures.len() < FAILURES_SHOWN {
-                        failures.push(line);
-                    }
-                }
-                progress.advance(chunk.len(), failed_cases);
-                if place::interrupted() {
-                    side_error.get_or_insert("interrupted".into());
-                    return Err(());
-                }
-                #[cfg(feature = "rerun")]
-                if let (Some(r), Some(missions)) = (recorder.as_mut(), study.recordable(&chunk)) {
-                    let picked: Vec<&crate::pipeline::CaseResult> = missions
-                        .iter()
-                        .filter(|m| {
-                            opts.rerun_select.as_ref().is_none_or(|s| {
-                                s.streams(&m.aircraft_id, &m.case.id, crate::study::mission::failure(m).is_some())
-                            })
-                        })
-                        .collect();
-                    recorded.extend(picked.iter().map(|m| m.case.id.clone()));
-                    if let Err(e) = r.add(picked) {
-                        side_error.get_or_insert(e);
-                        return Err(());
-                    }
-                }
-                if keeps {
-                    kept.extend(chunk.iter().cloned());
-                }
-                match encoded {
-                    Ok(parts) => tx.send(parts).map_err(|_| ()),
-                    Err(e) => {
-                        side_error.get_or_insert(e);
-                        Err(())
-                    }
-                }
-            },
-        );
-        drop(tx);
-        let written = writer.join().map_err(|_| "the writer thread panicked".to_string())?;
-        match (sent, written) {
-            (_, Err(e)) => Err(e),
-            (Err(()), Ok(_)) => Err(side_error.take().unwrap_or_else(|| "the writer stopped early".into())),
-            (Ok(()), Ok(parts)) => Ok((parts, failed_cases, failures)),
-        }
-    });
-    progress.finish();
-    // On an error the staging folder goes with `staging`.
-    let (parts, failed_cases, failures) = result?;
-    manifest(parts, cases.len(), failed_cases)
-        .write(&dir)
-        .map_err(|e| format!("{}: cannot write manifest: {e}", dir.display()))?;
-
-    let table = if opts.shard.is_none() {
-        let consolidated = crate::study::consolidate(&dir, study.kind())?;
-        let table = study.finish(plan, &dir, &kept)?.unwrap_or(consolidated);
-        // Cases the selection ranks from the whole fleet: flown again and recorded.
-        #[cfg(feature = "rerun")]
-        if let (Some(r), Some(sel)) = (recorder.as_mut(), opts.rerun_select.as_ref().filter(|s| s.ranks())) {
-            let ids = ranked_cases(&dir, sel)?;
-            let again: Vec<&crate::pipeline::Case> =
-                plan.cases.iter().filter(|c| ids.contains(&c.id) && !recorded.contains(&c.id)).collect();
-            let flown: Vec<S::Outcome> = {
-                use rayon::prelude::*;
-                again.par_iter().map(|c| study.evaluate(plan, c)).collect()
-            };
-            if let Some(missions) = study.recordable(&flown) {
-                r.add(missions)?;
-            }
-        }
-        if let Some(s) = &staging {
-            s.swap_into_place(&out)?;
-        }
-        Some(table)
-    } else {
-        None
-    };
-    drop(staging);
-    let plots = if opts.shard.is_none() { list_plots(&out.join("plots")) } else { Vec::new() };
-    #[cfg(feature = "rerun")]
-    let recording = match (recorder, &opts.rerun) {
-        (Some(r), Some(p)) => r.finish().map(|s| Some((p.clone(), s.entities, s.rows)))?,
-        _ => None,
-    };
-    #[cfg(not(feature = "rerun"))]
-    let recording = None;
-    Ok(Report {
-        cases: cases.len(),
-        failed: failed_cases,
-        elapsed: started.elapsed(),
-        table,
-        failures,
-        plots,
-        recording,
-    })
-}
-
-/// The settings two runs must share to be compared (the manifest's `settings`): the steps the run
-/// flew. The tolerance only where it sized them (a run that keeps per-step rows flies every step
-/// at `dt_s` whatever its file says), so earlier runs' settings still match and a traced run is
-/// not mistaken for one whose steps were sized by accuracy.
-fn settings(plan: &Plan) -> String {
-    let p = &plan.params;
-    let mut s =
-        format!("power_basis={:?},atmosphere={:?},dt_s={}", plan.settings.basis, plan.settings.atmosphere, p.dt_s);
-    if plan.settings.steps_by_tolerance(p) {
-        s += &format!(",tolerance={},max_dt_s={}", p.tolerance, p.max_dt_s);
-    }
-    s.to_lowercase()
-}
-
-/// The case ids a selection's ranks pick from a finished run's fleet table (main missions that
-/// did not fail).
-#[cfg(feature = "rerun")]
-fn ranked_cases(dir: &Path, sel: &crate::output::select::Selection) -> Result<Vec<String>, String> {
-    let fleet = crate::output::report::read_fleet(dir)?;
-    let text = |n: &str| crate::output::aggregate::texts(&fleet, n, "fleet.parquet");
-    let (case, mission, status) = (text("case")?, text("mission")?, text("status")?);
-    let mut ids = Vec::new();
-    for column in sel.columns() {
-        let c = fleet
-            .column(&column)
-            .and_then(|c| c.cast(&polars::prelude::DataType::Float64))
-            .map_err(|_| format!("--rerun-select: fleet.parquet has no numeric column {column:?}"))?;
-        let values = c.f64().map_err(|e| format!("{column}: {e}"))?;
-        let rows: Vec<(String, f64)> = (0..fleet.height())
-            .filter(|&i| mission[i] == "main" && status[i] != "failed")
-            .filter_map(|i| Some((case[i].clone(), values.get(i)?)))
-            .collect();
-        ids.extend(sel.ranked(&rows, &column));
-    }
-    Ok(ids)
 }
 
 /// PNG files in a folder, relative to its parent, sorted.
@@ -418,9 +387,6 @@ pub fn list_plots(dir: &Path) -> Vec<String> {
 /// Aggregates a finished run's folder (all shards done): writes the consolidated files and
 /// returns the fleet table.
 pub fn aggregate_dir(dir: &Path) -> Result<String, String> {
-    let manifests = crate::output::manifest::read_complete(dir)?;
-    let name = &manifests[0].study;
-    let kind =
-        Kind::parse(name).ok_or_else(|| format!("{}: the manifests name an unknown study {name:?}", dir.display()))?;
-    crate::study::consolidate(dir, kind)
+    let manifests = crate::output::write::manifest::read_complete(dir)?;
+    crate::study::consolidate(dir, &manifests[0].study)
 }

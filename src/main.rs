@@ -38,7 +38,7 @@ enum Command {
         /// Which cases to record: ids or globs, `failed`, `best:N:COLUMN`, `worst:N:COLUMN`,
         /// comma-separated (needed past 32 cases).
         #[arg(long, value_name = "PICKS", requires = "rerun", value_parser = parse_selection)]
-        rerun_select: Option<evtol_mission::output::select::Selection>,
+        rerun_select: Option<evtol_mission::output::present::select::Selection>,
         /// Print nothing but errors.
         #[arg(long, short, conflicts_with = "verbose")]
         quiet: bool,
@@ -94,8 +94,8 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((k, n))
 }
 
-fn parse_selection(s: &str) -> Result<evtol_mission::output::select::Selection, String> {
-    evtol_mission::output::select::Selection::parse(s)
+fn parse_selection(s: &str) -> Result<evtol_mission::output::present::select::Selection, String> {
+    evtol_mission::output::present::select::Selection::parse(s)
 }
 
 fn parse_threads(s: &str) -> Result<usize, String> {
@@ -107,7 +107,7 @@ fn parse_threads(s: &str) -> Result<usize, String> {
 }
 
 fn main() -> ExitCode {
-    if let Err(e) = evtol_mission::output::place::on_interrupt_clean_up() {
+    if let Err(e) = evtol_mission::output::write::place::on_interrupt_clean_up() {
         eprintln!("evtol: cannot install the interrupt handler: {e}");
         return ExitCode::from(1);
     }
@@ -148,7 +148,7 @@ fn main() -> ExitCode {
                 return ExitCode::from(2);
             }
             let out = out.unwrap_or_else(|| new.join("compare.parquet"));
-            match evtol_mission::output::compare::run(&base, &new, &out, fail_above, allow_settings_change) {
+            match evtol_mission::output::present::compare::run(&base, &new, &out, fail_above, allow_settings_change) {
                 Ok(report) => {
                     if !quiet {
                         print!("{}", report.text);
@@ -171,7 +171,7 @@ struct RunArgs {
     shard: Option<(usize, usize)>,
     no_traces: bool,
     rerun: Option<PathBuf>,
-    rerun_select: Option<evtol_mission::output::select::Selection>,
+    rerun_select: Option<evtol_mission::output::present::select::Selection>,
     quiet: bool,
     verbose: bool,
     force: bool,
@@ -194,7 +194,7 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
         }
         None => pipeline::budget::default_limit(),
     };
-    let mut plan = match pipeline::Plan::load_within(path, limit) {
+    let (mut plan, study) = match evtol_mission::study::load_within(path, limit) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("{e}");
@@ -219,7 +219,7 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
     if rerun.is_some() {
         plan.settings.keep_traces = true;
     }
-    let need = pipeline::budget::estimate(&plan, shard);
+    let need = pipeline::budget::estimate(&plan, shard, study.flies_missions());
     if need.total() > limit {
         eprintln!(
             "evtol: {}: the run would need about {} ({}); the limit is {}. Use fewer cases or steps, \
@@ -240,7 +240,7 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
         );
     }
     let opts = batch::Options { out: out.clone(), shard, quiet, verbose, rerun, rerun_select, force };
-    match batch::run(&plan, &opts) {
+    match batch::run(&plan, &study, &opts) {
         Ok(report) => {
             if !quiet {
                 if let Some(t) = &report.table {
@@ -287,7 +287,7 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
         }
         Err(e) => {
             // Interrupted: the staging went with the run's unwinding; the exit code says why.
-            if let Some(code) = evtol_mission::output::place::interrupted_exit_code() {
+            if let Some(code) = evtol_mission::output::write::atomic::interrupted_exit_code() {
                 eprintln!("evtol: interrupted; the previous outputs are untouched");
                 return ExitCode::from(code);
             }

@@ -1,7 +1,6 @@
 //! The batch pipeline's guarantees: variants expand to stable cases, results do not depend on
 //! threads or shards (bit for bit), failures are rows, and a killed run costs nothing.
 
-use evtol_mission::pipeline::Plan;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -121,7 +120,7 @@ mode = "zip"
 battery_energy_kwh = [200, 230]
 "mission.climb.a_speed_s" = { from = 90, to = 110, count = 2 }
 "#;
-    let plan = Plan::load(&pipeline(&dir, "v", body)).unwrap();
+    let (plan, _) = evtol_mission::study::load(&pipeline(&dir, "v", body)).unwrap();
     // The glob takes every *-like file: alia-250-like has one baseline case; zip gives two each.
     let ids: Vec<&str> = plan.aircraft.iter().map(|a| a.id.as_str()).collect();
     assert_eq!(ids, ["alia-250-like", "s4-like", "vx4-like"]);
@@ -138,7 +137,7 @@ battery_energy_kwh = [200, 230]
         "battery_energy_kwh = [200, 230]\n\"mission.climb.a_speed_s\" = { from = 90, to = 110, count = 2 }",
         "\"mission.climb.a_speed_s\" = { from = 90, to = 110, count = 2 }\nbattery_energy_kwh = [200, 230]",
     );
-    let again = Plan::load(&pipeline(&dir, "w", &reordered)).unwrap();
+    let (again, _) = evtol_mission::study::load(&pipeline(&dir, "w", &reordered)).unwrap();
     let mut x: Vec<&str> = plan.cases.iter().map(|c| c.id.as_str()).collect();
     let mut y: Vec<&str> = again.cases.iter().map(|c| c.id.as_str()).collect();
     x.sort();
@@ -147,9 +146,9 @@ battery_energy_kwh = [200, 230]
 
     // The override reaches the physics: induced hover power scales as W^1.5 (momentum theory),
     // profile power not at all (6 rotors x sigma Cd0 / 8 rho A Vt^3).
-    let (heavy, _) = plan.resolve(s4).unwrap();
-    let (base, _) = Plan::load(&pipeline(&dir, "b", "aircraft = [\"s4-like\"]\n"))
-        .map(|p| p.resolve(&p.cases[0]).unwrap())
+    let (heavy, _) = evtol_mission::study::resolved(&plan, s4).unwrap();
+    let (base, _) = evtol_mission::study::load(&pipeline(&dir, "b", "aircraft = [\"s4-like\"]\n"))
+        .map(|(p, _)| evtol_mission::study::resolved(&p, &p.cases[0]).unwrap())
         .unwrap();
     let hover = |a: &evtol_mission::catalog::Aircraft| {
         evtol_mission::mission::evaluate::hover_power(a, Default::default(), 15.24)
@@ -220,9 +219,10 @@ fn a_killed_run_leaves_the_previous_outputs_whole() {
 fn a_text_parameter_sweeps_the_rotor_speed_law() {
     // `rotors.*.tip_speed_mode` takes text values; the p_ column is text. At least power the
     // S4-like's six tilt rotors slow down in cruise, where they carry only the drag: its cruise
-    // power falls and its range grows; Alia-250-like's 2.15 m pusher needs C_T/sigma 0.19 in
-    // cruise at the rated 182.88 m/s (3.2 kN on 3.63 m^2), past the 0.14 blade-stall bound, so
-    // that case fails with blade_stall while the constant-speed one (no limit given) flies.
+    // power falls and its range grows; Alia-250-like's 2.15 m pusher needs C_T/sigma 0.144 in
+    // cruise at the rated 182.88 m/s (2.46 kN on 3.63 m^2, sigma 0.115, 1.225 kg/m^3), past the
+    // 0.14 blade-stall bound, so that case fails with blade_stall while the constant-speed one
+    // (no limit given) flies.
     let dir = tmp("speedlaw");
     let p = pipeline(
         &dir,
@@ -233,7 +233,7 @@ fn a_text_parameter_sweeps_the_rotor_speed_law() {
     let out = dir.join("out");
     let o = evtol().arg("run").arg(&p).arg("--out").arg(&out).arg("--quiet").output().unwrap();
     assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
-    let plan = Plan::load(&p).unwrap();
+    let (plan, _) = evtol_mission::study::load(&p).unwrap();
     let result = |id: &str, mode: &str| {
         let case = plan
             .cases
@@ -246,8 +246,8 @@ fn a_text_parameter_sweeps_the_rotor_speed_law() {
                         .any(|(_, v)| matches!(v, evtol_mission::pipeline::Param::Text(t) if t == mode))
             })
             .unwrap();
-        match plan.evaluate_case(case).outcome {
-            evtol_mission::pipeline::Outcome::Flown { results, .. } => results[0].clone(),
+        match evtol_mission::study::mission::evaluate_case(&plan, case).outcome {
+            evtol_mission::study::mission::Outcome::Flown { results, .. } => results[0].clone(),
             _ => panic!("{id} {mode}"),
         }
     };
@@ -262,6 +262,47 @@ fn a_text_parameter_sweeps_the_rotor_speed_law() {
     assert!(least.range > constant.range);
     let alia = result("alia-250-like", "least_power");
     assert!(alia.reason.contains("blade_stall in cruise"), "{}", alia.reason);
-    assert_eq!(result("alia-250-like", "constant").status.name(), "ok");
+    let flown = result("alia-250-like", "constant");
+    assert_eq!(flown.status.name(), "ok");
+    // The pusher's blade loading in the constant-speed cruise: C_T / sigma = T / (rho A Vt^2 sigma).
+    let a = evtol_mission::catalog::load(Path::new("catalog/alia-250-like.toml")).unwrap();
+    let pusher = a.groups.iter().position(|g| g.name == "pusher").unwrap();
+    let r = &a.groups[pusher].rotor;
+    let cruise = flown.segment(evtol_mission::vocab::SegmentKind::Cruise).unwrap();
+    let thrust = cruise.trace.groups[pusher].thrust[0];
+    let loading = thrust / (1.225 * r.disk_area() * r.tip_speed.powi(2) * r.solidity);
+    assert!((loading - 0.144).abs() < 5e-4, "C_T/sigma {loading} at {thrust} N");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn at_a_blade_loading_limit_of_0_2_the_alia_reserve_stalls_in_its_climb() {
+    // At least power with C_T/sigma <= 0.2, every step of A's and C's main missions flies, but
+    // A's reserve does not: its transition climb, Table 1's shorter one on the same Eq. 27
+    // coefficients, asks more of the 2.15 m pusher, past 0.2 even at the rated tip speed,
+    // from t = 20.2 s for 434 steps (of 0.1 s).
+    let dir = tmp("stall");
+    let p = pipeline(
+        &dir,
+        "stall",
+        "aircraft = [\"alia-250-like\", \"vx4-like\"]\npower_basis = \"propulsive\"\n\
+         [overrides.\"*\"]\n\"rotors.*.tip_speed_mode\" = \"least_power\"\n\"rotors.*.max_ct_sigma\" = 0.2\n",
+    );
+    let (plan, _) = evtol_mission::study::load(&p).unwrap();
+    for case in &plan.cases {
+        let evtol_mission::study::mission::Outcome::Flown { aircraft, results } =
+            evtol_mission::study::mission::evaluate_case(&plan, case).outcome
+        else {
+            panic!("loads")
+        };
+        for m in &results {
+            let stalls = aircraft.id == "alia-250-like" && m.mission == evtol_mission::vocab::Mission::Reserve;
+            if stalls {
+                assert_eq!(m.reason, "blade_stall in transition_climb (434 steps from t = 20.2 s)");
+            } else {
+                assert_eq!(m.status.name(), "ok", "{} {}: {}", aircraft.id, m.mission.name(), m.reason);
+            }
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

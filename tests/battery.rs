@@ -168,7 +168,7 @@ fn reserve_plan(name: &str, aircraft: &str, reserve: &str) -> (PathBuf, evtol_mi
         catalog.display().to_string()
     );
     std::fs::write(&p, body).unwrap();
-    let plan = evtol_mission::pipeline::Plan::load(&p).unwrap();
+    let (plan, _) = evtol_mission::study::load(&p).unwrap();
     (dir, plan)
 }
 
@@ -176,7 +176,7 @@ fn reserve_plan(name: &str, aircraft: &str, reserve: &str) -> (PathBuf, evtol_mi
 fn a_time_reserve_keeps_its_minutes_of_cruise() {
     // 14 CFR 91.151(b), rotorcraft: 20 min at cruise speed. S4-like, ideal store, paper-fit
     // basis, constant density (the reserve cruises at the main cruise's power): by hand with the
-    // fleet's rounded energies (README), E = 160 kWh, non-cruise 37.3 (main) + 16.7 (reserve) kWh,
+    // fleet's rounded energies (docs/model.md), E = 160 kWh, non-cruise 37.3 (main) + 16.7 (reserve) kWh,
     // cruise 197.9 kW for 1/3 h = 65.97 kWh, so 40.0 kWh cruise the main range:
     // 40.03 / 197.9 h x 252 km/h = 51.0 km.
     let (dir, plan) = reserve_plan("time", "[\"s4-like\"]", "preset = \"14cfr91.151-rotorcraft\"");
@@ -184,8 +184,8 @@ fn a_time_reserve_keeps_its_minutes_of_cruise() {
         plan.reserve_label.as_deref(),
         Some("14 CFR 91.151(b): VFR, rotorcraft: 20 min at normal cruising speed")
     );
-    let r = plan.evaluate_case(&plan.cases[0]);
-    let evtol_mission::pipeline::Outcome::Flown { results, .. } = r.outcome else { panic!() };
+    let r = evtol_mission::study::mission::evaluate_case(&plan, &plan.cases[0]);
+    let evtol_mission::study::mission::Outcome::Flown { results, .. } = r.outcome else { panic!() };
     let kept = results[0].range_with_reserve.unwrap() / 1e3;
     assert!((kept - 51.0).abs() < 0.3, "{kept} km");
     // The reserve flies its 20 minutes: 1,200 s of cruise, 84 km at 70 m/s.
@@ -200,8 +200,8 @@ fn an_energy_floor_keeps_its_share_at_the_main_landing() {
     // = 115.5 km.
     let (dir, plan) =
         reserve_plan("energy", "[\"s4-like\", \"s4-like-p42a\"]", "rule = \"energy\"\nenergy_fraction = 0.2");
-    let flown = |i: usize| match plan.evaluate_case(&plan.cases[i]).outcome {
-        evtol_mission::pipeline::Outcome::Flown { results, .. } => results,
+    let flown = |i: usize| match evtol_mission::study::mission::evaluate_case(&plan, &plan.cases[i]).outcome {
+        evtol_mission::study::mission::Outcome::Flown { results, .. } => results,
         _ => panic!(),
     };
     let ideal = flown(0);
@@ -341,7 +341,9 @@ fn a_reserve_at_best_endurance_speed_flies_slowest_power_within_the_stall_margin
     // the energy budget of Eq. 36 with the reserve's power at its speed.
     let (dir, plan) =
         reserve_plan("endurance", "[\"generic-tilt\"]", "rule = \"time\"\nminutes = 20\nspeed = \"best_endurance\"");
-    let evtol_mission::pipeline::Outcome::Flown { results, .. } = plan.evaluate_case(&plan.cases[0]).outcome else {
+    let evtol_mission::study::mission::Outcome::Flown { results, .. } =
+        evtol_mission::study::mission::evaluate_case(&plan, &plan.cases[0]).outcome
+    else {
         panic!()
     };
     let (main, res) = (&results[0], &results[1]);
@@ -356,7 +358,7 @@ fn a_reserve_at_best_endurance_speed_flies_slowest_power_within_the_stall_margin
     let p = dir.join("paper-speed.toml");
     std::fs::write(&p, "aircraft = [\"generic-tilt\"]\n[reserve]\nrule = \"paper\"\nspeed = \"best_endurance\"\n")
         .unwrap();
-    let err = evtol_mission::pipeline::Plan::load(&p).unwrap_err().to_string();
+    let err = evtol_mission::study::load(&p).unwrap_err().to_string();
     assert!(
         err.contains(
             "paper-speed.toml: reserve.speed: a reserve speed of its own applies to the time and distance rules only"
@@ -364,4 +366,20 @@ fn a_reserve_at_best_endurance_speed_flies_slowest_power_within_the_stall_margin
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_shipped_packs_hold_table_9s_energy_within_0_6_percent() {
+    // Capacity x mean OCV x cells: 4.2 Ah x 3.720 V (the mean of the cell's OCV table over its
+    // charge) x 200 series x 74 strings = 231.2 kWh for A and C, +0.53 % on Table 9's 230 kWh;
+    // x 51 strings = 159.4 kWh for B, -0.41 % on its 160 kWh. One string more or less moves the
+    // energy by 1.4 % (A, C) or 2.0 % (B): these are the nearest.
+    for (file, table9_kwh, expected) in
+        [("alia-250-like-p42a", 230.0, 0.0053), ("s4-like-p42a", 160.0, -0.0041), ("vx4-like-p42a", 230.0, 0.0053)]
+    {
+        let a = evtol_mission::catalog::load(Path::new(&format!("catalog/{file}.toml"))).unwrap();
+        let kwh = a.pack.as_ref().unwrap().energy() / 3.6e6;
+        let off = kwh / table9_kwh - 1.0;
+        assert!((off - expected).abs() < 5e-4, "{file}: {kwh:.2} kWh, {:+.2} %", 100.0 * off);
+    }
 }

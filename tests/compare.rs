@@ -130,7 +130,7 @@ fn one_catalog_edit_shows_as_that_aircraft_changed_and_alerts_over_the_threshold
 #[test]
 fn a_traced_run_of_a_tolerance_pipeline_flies_and_is_named_as_fixed_steps() {
     // A run that keeps per-step rows flies every step at dt_s whatever the file's tolerance
-    // (README, "Steps sized by accuracy"), so its settings name no tolerance: it compares as
+    // (docs/model.md, "Steps sized by accuracy"), so its settings name no tolerance: it compares as
     // equal with the same pipeline without one, and a summaries-only run (steps sized by the
     // tolerance) is refused beside it unless allowed.
     let dir = std::env::temp_dir().join(format!("evtol-compare-steps-{}", std::process::id()));

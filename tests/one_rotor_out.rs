@@ -4,10 +4,11 @@
 
 use evtol_mission::catalog;
 use evtol_mission::mission::evaluate::Settings;
-use evtol_mission::mission::fly::{flag, fly_segment};
-use evtol_mission::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
+use evtol_mission::mission::fly::{flag, fly_segment, Keep, Stepping};
+use evtol_mission::mission::plan::MissionParams;
 use evtol_mission::physics::atmosphere::Atmosphere;
 use evtol_mission::study::oei::{assess, rotors_lost, without};
+use evtol_mission::vocab::{Landing, Mission, SegmentKind};
 use std::path::Path;
 use std::process::Command;
 
@@ -25,8 +26,8 @@ fn a_symmetric_layout_carries_a_failed_rotor_with_the_thrust_statics_predict() {
     let front = a.groups.iter().position(|g| g.name == "front_tilt").unwrap();
     assert_eq!((a.groups[front].count, rotors_lost(a.groups[front].count)), (4, 2));
     let degraded = without(&a, front, 2);
-    let intact = fly_segment(&a, hover, Atmosphere::PaperConstant, 0.1, true);
-    let after = fly_segment(&degraded, hover, Atmosphere::PaperConstant, 0.1, true);
+    let intact = fly_segment(&a, hover, Atmosphere::PaperConstant, Stepping::Fixed(0.1), Keep::Everything);
+    let after = fly_segment(&degraded, hover, Atmosphere::PaperConstant, Stepping::Fixed(0.1), Keep::Everything);
     assert!(after.trace.flags.iter().all(|f| f & flag::FAILING == 0), "trims with two front rotors");
     let rear = 1;
     for i in 0..intact.trace.len() {
@@ -104,11 +105,13 @@ fn the_study_runs_sharded_and_whole_to_the_same_table() {
 fn a_mission_run_with_outputs_oei_says_oei_ok_per_main_mission() {
     // pipelines/fleet.toml asks for it: Alia-like cannot lose a lift pair, the generic aircraft
     // (four rotors a group) can lose any pair in every phase; the reserve rows carry none.
-    let plan = evtol_mission::pipeline::Plan::load(Path::new("pipelines/fleet.toml")).unwrap();
+    let (plan, _) = evtol_mission::study::load(Path::new("pipelines/fleet.toml")).unwrap();
     assert!(plan.outputs.oei);
     let verdict = |id: &str| {
         let case = plan.cases.iter().find(|c| plan.aircraft[c.aircraft].id == id).unwrap();
-        let evtol_mission::pipeline::Outcome::Flown { results, .. } = plan.evaluate_case(case).outcome else {
+        let evtol_mission::study::mission::Outcome::Flown { results, .. } =
+            evtol_mission::study::mission::evaluate_case(&plan, case).outcome
+        else {
             panic!()
         };
         results.iter().map(|m| (m.mission, m.oei_ok)).collect::<Vec<_>>()

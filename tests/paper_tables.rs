@@ -1,6 +1,6 @@
 //! The paper's tables reproduced from the shipped catalog and the fleet pipeline.
 //!
-//! Reading of the paper used throughout (see README, "Reading the paper"):
+//! Reading of the paper used throughout (docs/model.md, "The model, and the readings of the paper"):
 //! - rotor power is Eqs. 1-7 with motion power along the thrust axis;
 //! - Table 10's "power to hover" is rotor power with no efficiency (Eqs. 3-6 give it to 0.2 %);
 //! - energy and Eq. 36's cruise power are drawn power, rotor power / propulsive efficiency 0.85
@@ -8,7 +8,7 @@
 //!   gives Table 11's ranges, so Table 10's cruise column is on the energy basis;
 //! - Alia-250-like with Table 9's two rotor diameters swapped (4 x 3.9 m lift, 2.15 m pusher).
 
-use evtol_mission::pipeline::{Outcome, Plan};
+use evtol_mission::study::mission::Outcome;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -27,17 +27,19 @@ struct SummaryRow {
     range_with_reserve_km: Option<f64>,
     status: &'static str,
     reason: String,
+    /// Time in the vortex-ring band in the transition descent, s.
+    descent_vortex_ring_s: f64,
 }
 
 fn fleet() -> &'static [SummaryRow] {
     static ROWS: OnceLock<Vec<SummaryRow>> = OnceLock::new();
     ROWS.get_or_init(|| {
-        let plan = Plan::load(Path::new("pipelines/fleet.toml")).expect("fleet pipeline loads");
+        let (plan, _) = evtol_mission::study::load(Path::new("pipelines/fleet.toml")).expect("fleet pipeline loads");
         let cases: Vec<_> = plan.cases.iter().collect();
         let mut rows = Vec::new();
         plan.run(
             &cases,
-            |c| plan.evaluate_case(c),
+            |c| evtol_mission::study::mission::evaluate_case(&plan, c),
             |_| (),
             |chunk, ()| {
                 for r in chunk {
@@ -57,6 +59,9 @@ fn fleet() -> &'static [SummaryRow] {
                             range_with_reserve_km: m.range_with_reserve.map(|v| v / 1e3),
                             status: m.status.name(),
                             reason: m.reason.clone(),
+                            descent_vortex_ring_s: m
+                                .segment(evtol_mission::vocab::SegmentKind::TransitionDescent)
+                                .map_or(0.0, |s| s.vortex_ring_time),
                         });
                     }
                 }
@@ -124,7 +129,7 @@ fn table_11_ranges_of_b_and_c_follow_their_own_non_cruise_energy() {
     // power: the hours of hover-power-equivalent it takes agree within 25 % across A, B, C here.
     // Table 11 and Table 10 together imply 0.081 h (A), 0.148 h (B), 0.122 h (C): B spends more
     // non-cruise energy than A (60.5 vs 52.0 kWh) on 64 % of A's hover power, which no reading
-    // of the shared mission reproduces. See README, "Where the paper differs".
+    // of the shared mission reproduces. See docs/model.md, "Where the paper differs".
     let hours = |(id, l): (&str, &str)| {
         let r = row(id, "main", l);
         r.noncruise_energy_kwh.unwrap() / r.hover_power_kw.unwrap()
@@ -180,10 +185,10 @@ fn a_level_cruise_incidence_cruises_at_zero_pitch() {
     // 1.225 kg/m^3 the wing alone lifts the weight at zero pitch, so the pusher's (or the tilt
     // rotors') thrust is horizontal. A hand check of A: W / (q S) = 31,136 N / (3001 Pa x 19.8 m^2)
     // = 0.524, the DU 96-W-180 cl at 1.81 deg.
-    let plan = Plan::load(Path::new("pipelines/fleet.toml")).unwrap();
+    let (plan, _) = evtol_mission::study::load(Path::new("pipelines/fleet.toml")).unwrap();
     for (id, incidence) in [("alia-250-like", 1.811), ("s4-like", 2.586)] {
         let case = plan.cases.iter().find(|c| plan.aircraft[c.aircraft].id == id).unwrap();
-        let r = plan.evaluate_case(case);
+        let r = evtol_mission::study::mission::evaluate_case(&plan, case);
         let Outcome::Flown { aircraft, results } = r.outcome else { panic!("{id}") };
         assert!(
             (aircraft.wing.incidence.to_degrees() - incidence).abs() < 5e-3,
@@ -202,9 +207,9 @@ fn a_level_cruise_incidence_cruises_at_zero_pitch() {
 
 #[test]
 fn table_11_and_6_energy_shares_differ_in_the_documented_direction() {
-    // No cruise share is reproduced within 3 points (README, "The paper's tables"): A's lies
+    // No cruise share is reproduced within 3 points (docs/model.md, "The paper's tables, reproduced"): A's lies
     // below the paper's, every other one above. If a change brings one within 3 points, or turns
-    // a direction, this fails, and the README's account has to be rewritten with it.
+    // a direction, this fails, and the account in docs/model.md has to be rewritten with it.
     for (aircraft, landing, paper, above) in [
         ("alia-250-like", "non_vertical", 0.774, false),
         ("s4-like", "vertical", 0.622, true),
@@ -216,5 +221,21 @@ fn table_11_and_6_energy_shares_differ_in_the_documented_direction() {
         let diff = share - paper;
         assert!(diff.abs() > 0.03, "{aircraft} {landing}: {share:.3} is within 3 points of {paper}");
         assert_eq!(diff > 0.0, above, "{aircraft} {landing}: {share:.3} against the paper's {paper}");
+    }
+}
+
+#[test]
+fn time_in_the_vortex_ring_band_through_the_main_descents() {
+    // docs/model.md: A's reversed pusher brakes its 300 s non-vertical descent in the band for
+    // 939 steps of 0.1 s (191.6-285.4 s into it); the vertical landings enter it from about
+    // 120 s, when Eq. 27's descent steepens over rotors carrying the weight.
+    for (aircraft, landing, seconds) in [
+        ("alia-250-like", "non_vertical", 93.9),
+        ("s4-like", "vertical", 21.2),
+        ("vx4-like", "vertical", 23.9),
+        ("generic-tilt", "vertical", 24.1),
+    ] {
+        let t = row(aircraft, "main", landing).descent_vortex_ring_s;
+        assert!((t - seconds).abs() < 0.05, "{aircraft}: {t} s in the band, docs/model.md says {seconds}");
     }
 }

@@ -2,11 +2,12 @@
 //! 360-degree table, and steady flight states that a hand calculation gives.
 
 use evtol_mission::catalog::{self, read_airfoil};
-use evtol_mission::mission::fly::fly_segment;
-use evtol_mission::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
+use evtol_mission::mission::fly::{fly_segment, Keep, Stepping};
+use evtol_mission::mission::plan::MissionParams;
 use evtol_mission::physics::airfoil::{viterna_cd_max, Polar, Provenance};
 use evtol_mission::physics::atmosphere::Atmosphere;
 use evtol_mission::physics::G;
+use evtol_mission::vocab::{Landing, Mission, SegmentKind};
 use std::path::Path;
 
 fn du96(aspect_ratio: f64) -> Polar {
@@ -62,7 +63,7 @@ fn cruise_is_wing_borne_and_balanced() {
         let a = catalog::load(Path::new(&format!("catalog/{id}.toml"))).unwrap();
         let plan = params.plan(Mission::Main, Landing::Vertical);
         let cruise = plan.iter().find(|s| s.kind == SegmentKind::Cruise).unwrap();
-        let r = fly_segment(&a, cruise, Atmosphere::PaperConstant, params.dt_s, true);
+        let r = fly_segment(&a, cruise, Atmosphere::PaperConstant, Stepping::Fixed(params.dt_s), Keep::Everything);
         let t = &r.trace;
         let weight = a.mass * G;
         let thrust_x: f64 = t.groups.iter().map(|g| g.thrust_x[0]).sum();
@@ -91,8 +92,8 @@ fn energy_converges_with_the_time_step() {
     let params = MissionParams::default();
     for landing in [Landing::Vertical, Landing::NonVertical] {
         for seg in params.plan(Mission::Main, landing).iter().filter(|s| s.kind != SegmentKind::Cruise) {
-            let coarse = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.1, false).energy;
-            let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, 0.05, false).energy;
+            let coarse = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Fixed(0.1), Keep::Totals).energy;
+            let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Fixed(0.05), Keep::Totals).energy;
             assert!((coarse / fine - 1.0).abs() < 1e-3, "{:?}: {coarse} vs {fine}", seg.kind);
         }
     }
@@ -107,8 +108,8 @@ fn isa_thins_the_air_at_cruise_altitude() {
     let params = MissionParams::default();
     let plan = params.plan(Mission::Main, Landing::Vertical);
     let cruise = plan.iter().find(|s| s.kind == SegmentKind::Cruise).unwrap();
-    let paper = fly_segment(&a, cruise, Atmosphere::PaperConstant, 0.1, true);
-    let isa = fly_segment(&a, cruise, Atmosphere::Isa, 0.1, true);
+    let paper = fly_segment(&a, cruise, Atmosphere::PaperConstant, Stepping::Fixed(0.1), Keep::Everything);
+    let isa = fly_segment(&a, cruise, Atmosphere::Isa, Stepping::Fixed(0.1), Keep::Everything);
     assert!((Atmosphere::Isa.density(457.2) - 1.1722).abs() < 2e-4);
     assert!(isa.trace.pitch[0] > paper.trace.pitch[0]);
 }

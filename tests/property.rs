@@ -6,8 +6,9 @@
 
 use evtol_mission::catalog;
 use evtol_mission::mission::evaluate::{evaluate, first_non_finite, Settings, Status};
-use evtol_mission::mission::plan::{Landing, MissionParams};
+use evtol_mission::mission::plan::MissionParams;
 use evtol_mission::pipeline::variants::{set_aircraft, Param};
+use evtol_mission::vocab::Landing;
 use proptest::prelude::*;
 use std::path::Path;
 

@@ -1,4 +1,4 @@
-//! What a nightly job on shared storage is promised (the README's "Reliability" section): a run
+//! What a nightly job on shared storage is promised (docs/reliability.md): a run
 //! never deletes what it did not write, run-level errors leave the previous outputs, staging is
 //! unique across hosts and pid namespaces and removed on interrupt, `aggregate` verifies every
 //! part, paths cannot escape, and every Parquet file carries its provenance.

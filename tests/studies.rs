@@ -2,10 +2,10 @@
 //! `pipelines/transition-study.toml` (the generic aircraft, both landings).
 
 use evtol_mission::mission::evaluate::MissionResult;
-use evtol_mission::mission::plan::{Landing, Mission, SegmentKind};
 use evtol_mission::physics::trim::Role;
 use evtol_mission::physics::G;
-use evtol_mission::pipeline::{Outcome, Plan};
+use evtol_mission::study::mission::Outcome;
+use evtol_mission::vocab::{Landing, Mission, SegmentKind};
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -20,8 +20,8 @@ struct Study {
 fn study() -> &'static Study {
     static S: OnceLock<Study> = OnceLock::new();
     S.get_or_init(|| {
-        let plan = Plan::load(Path::new("pipelines/transition-study.toml")).unwrap();
-        let r = plan.evaluate_case(&plan.cases[0]);
+        let (plan, _) = evtol_mission::study::load(Path::new("pipelines/transition-study.toml")).unwrap();
+        let r = evtol_mission::study::mission::evaluate_case(&plan, &plan.cases[0]);
         let Outcome::Flown { aircraft, results } = r.outcome else { panic!("generic-tilt loads") };
         let pick = |l: Landing| results.iter().find(|m| m.mission == Mission::Main && m.landing == l).unwrap().clone();
         Study {

@@ -4,7 +4,6 @@
 use evtol_mission::mission::tilt::{tilt_sweep, TiltPoint};
 use evtol_mission::physics::atmosphere::Atmosphere;
 use evtol_mission::physics::G;
-use evtol_mission::pipeline::Plan;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -16,17 +15,11 @@ struct Sweep {
 fn sweep() -> &'static Sweep {
     static S: OnceLock<Sweep> = OnceLock::new();
     S.get_or_init(|| {
-        let plan = Plan::load(Path::new("pipelines/tilt-study.toml")).unwrap();
-        let (a, _) = plan.resolve(&plan.cases[0]).unwrap();
-        let shafts: Vec<f64> = plan.tilt.shaft_deg.iter().map(|d| d.to_radians()).collect();
-        let points = tilt_sweep(
-            &a,
-            Atmosphere::PaperConstant,
-            457.2,
-            &shafts,
-            plan.tilt.speed_step_mps,
-            plan.tilt.max_speed_mps,
-        );
+        let (plan, study) = evtol_mission::study::load(Path::new("pipelines/tilt-study.toml")).unwrap();
+        let spec = study.load::<evtol_mission::study::tilt::Tilt>().unwrap().spec;
+        let (a, _) = evtol_mission::study::resolved(&plan, &plan.cases[0]).unwrap();
+        let shafts: Vec<f64> = spec.shaft_deg.iter().map(|d| d.to_radians()).collect();
+        let points = tilt_sweep(&a, Atmosphere::PaperConstant, 457.2, &shafts, spec.speed_step_mps, spec.max_speed_mps);
         // Eq. 25 with the section's measured maximum lift coefficient (1.26, SOURCES.md).
         let weight = a.mass * G;
         let v_stall = (2.0 * weight / (1.225 * a.wing.area * 1.26)).sqrt();

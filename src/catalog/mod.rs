@@ -3,12 +3,12 @@
 
 pub mod spec;
 
-use crate::mission::plan::Landing;
 use crate::physics::airfoil::{viterna_cd_max, Polar, PolarPoint};
 use crate::physics::battery::{Cell, Pack, Thermal};
 use crate::physics::rotor::{tip_speed, OperatingPoint, Rotor, RotorPower, SpeedLaw, TipSpeedMode};
 use crate::physics::trim::{GroupGeometry, Layout, Role, MAX_UNKNOWNS};
 use crate::physics::wing::Wing;
+use crate::vocab::Landing;
 use spec::{AircraftSpec, RotorGroupSpec};
 use std::fmt;
 use std::path::{Path, PathBuf};

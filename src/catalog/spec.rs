@@ -1,8 +1,8 @@
 //! What an aircraft file says, exactly as written (serde; unknown keys refused).
 //! Units are in the key names; nothing here is checked beyond its type.
 
-use crate::mission::plan::Landing;
 use crate::physics::trim::Role;
+use crate::vocab::Landing;
 use serde::{Deserialize, Serialize};
 
 fn default_electrical() -> f64 {

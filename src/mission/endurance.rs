@@ -2,11 +2,12 @@
 //! store lasts longest (for an electric aircraft, whose mass does not fall as it flies, the
 //! speed of least power is the speed of longest endurance; Raymer, Aircraft Design, sec. 17.2).
 
-use super::fly::{flag, fly_segment};
-use super::plan::{Attitude, SegmentKind, SegmentPlan};
+use super::fly::{flag, fly_segment, Keep, Stepping};
+use super::plan::{Attitude, SegmentPlan};
 use super::trajectory::Profile;
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
+use crate::vocab::SegmentKind;
 
 /// Rotor power of steady wing-borne flight at `v` m/s and `altitude` m, W, if the aircraft
 /// trims there with the wing below its stall angle.
@@ -18,7 +19,7 @@ pub fn level_power(aircraft: &Aircraft, altitude: f64, atmosphere: Atmosphere, v
         speed: Profile::Hold(v),
         attitude: Attitude::WingBorne,
     };
-    let r = fly_segment(aircraft, &plan, atmosphere, 1.0, false);
+    let r = fly_segment(aircraft, &plan, atmosphere, Stepping::Fixed(1.0), Keep::Totals);
     let stalled = r.trace.alpha[0] > aircraft.wing.polar.stall_alpha();
     (r.flags & flag::FAILING == 0 && !stalled && r.trace.power[0].is_finite()).then_some(r.trace.power[0])
 }

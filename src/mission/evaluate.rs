@@ -1,15 +1,18 @@
 //! A whole mission for one aircraft: fly the segments, budget the energy, and get the range of
 //! Eq. 36, with the reserve of Table 1 (10 % of the main range, flown low). No I/O.
 
-use super::fly::{flag, fly_segment_keeping, fly_segment_to_tolerance_keeping, Keep, SegmentResult, Tolerance};
-use super::plan::{Landing, Mission, MissionParams, ReserveCruise, ReserveSpeed, SegmentKind};
+use super::fly::{flag, fly_segment, Keep, SegmentResult, Stepping};
+use super::plan::{MissionParams, ReserveCruise, ReserveSpeed};
+use super::quadrature::Tolerance;
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
 use crate::physics::rotor::OperatingPoint;
 use crate::physics::trim::Mode;
 use crate::physics::G;
+use crate::vocab::{Landing, Mission, SegmentKind};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// Which of Table 2's efficiencies stand between rotor power and the energy drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -30,6 +33,9 @@ pub enum PowerBasis {
 }
 
 impl PowerBasis {
+    pub const ALL: [PowerBasis; 4] =
+        [PowerBasis::Rotor, PowerBasis::Propulsive, PowerBasis::Electrical, PowerBasis::Battery];
+
     /// The name, as pipeline files write it.
     pub fn name(self) -> &'static str {
         match self {
@@ -216,144 +222,252 @@ pub fn evaluate(
     landing: Landing,
     settings: Settings,
 ) -> (MissionResult, MissionResult) {
-    let designed;
-    let aircraft = match aircraft.level_cruise_incidence {
-        true => {
-            let mut a = aircraft.clone();
-            // No angle below stall: it stays 0; the cruise then cannot trim and says so.
-            design_incidence(&mut a, params, settings.atmosphere);
-            designed = a;
-            &designed
-        }
-        false => aircraft,
-    };
-    // A reserve at best-endurance speed: solved for this aircraft at the reserve's altitude.
-    let (resolved, unflyable);
-    let params = match params.reserve_rule.speed {
-        ReserveSpeed::BestEndurance => {
-            let mut p = *params;
-            let h = p.reserve.cruise_altitude_m;
-            match super::endurance::best_endurance_speed(aircraft, h, settings.atmosphere, p.cruise_speed_mps) {
-                Some(e) => {
-                    p.reserve_cruise_speed_mps = Some(e.speed);
-                    unflyable = None;
-                }
-                None => {
-                    unflyable = Some(format!(
-                        "no best-endurance speed: steady wing-borne flight at {h} m trims below stall at no speed from {:.0} to {:.0} m/s (with the 1.3 V_S margin)",
-                        0.3 * p.cruise_speed_mps,
-                        1.5 * p.cruise_speed_mps
-                    ))
-                }
-            }
-            resolved = p;
-            &resolved
-        }
-        ReserveSpeed::Cruise => {
-            unflyable = None;
-            params
-        }
-    };
+    let aircraft = &designed(aircraft, params, settings.atmosphere);
+    let (params, unflyable) = with_reserve_speed(aircraft, params, settings.atmosphere);
+    let params = &params;
     let eta = settings.basis.efficiency(aircraft);
-    let fly = |mission| {
-        // Segments are independent given their plans: flown in parallel, collected in order.
-        let segments: Vec<SegmentResult> = params
-            .plan(mission, landing)
-            .par_iter()
-            // A pack needs every step's power and time, traces or not.
-            .map(|plan| {
-                let keep = match (settings.keep_traces, aircraft.pack.is_some()) {
-                    (true, _) => Keep::Everything,
-                    (false, true) => Keep::Power,
-                    (false, false) => Keep::Totals,
-                };
-                if settings.steps_by_tolerance(params) {
-                    let tol = Tolerance {
-                        relative: params.tolerance,
-                        max_dt: params.max_dt_s,
-                        resolution: params.limit_resolution_s,
-                    };
-                    fly_segment_to_tolerance_keeping(aircraft, plan, settings.atmosphere, tol, keep == Keep::Power)
-                } else {
-                    fly_segment_keeping(aircraft, plan, settings.atmosphere, params.dt_s, keep)
-                }
-            })
-            .collect();
-        let noncruise: f64 =
-            segments.iter().filter(|s| s.kind != SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;
-        let cruise_power = segments.iter().find(|s| s.kind == SegmentKind::Cruise).map_or(0.0, |s| s.trace.power[0]);
-        (segments, noncruise, cruise_power)
+    let mut main = fly_mission(aircraft, params, Mission::Main, landing, settings);
+    let mut reserve = fly_mission(aircraft, params, Mission::Reserve, landing, settings);
+    let budget = Budget::of(aircraft.battery_energy, params, eta, &main, &reserve);
+    main.set_cruise(budget.range / budget.v);
+    reserve.set_cruise(budget.reserve.duration(budget.range_kept / budget.v));
+    let pack =
+        aircraft.pack.as_ref().map(|p| fly_pack(p, [&mut main, &mut reserve], eta, &budget, settings.keep_traces));
+    let common = Common {
+        landing,
+        eta,
+        hover: hover_power(aircraft, settings.atmosphere, params.hover_altitude_m),
+        budget: &budget,
+        pack: pack.as_ref(),
+        unflyable: unflyable.as_deref(),
+        params,
     };
-    let (mut main_segments, main_nc, main_pc) = fly(Mission::Main);
-    let (mut res_segments, res_nc, res_pc) = fly(Mission::Reserve);
-    let v = params.cruise_speed_mps;
-    let f = params.reserve_range_fraction;
-    let energy = aircraft.battery_energy;
-    let (main_pd, res_pd) = (main_pc / eta, res_pc / eta);
+    let main = common.result(Mission::Main, main, budget.range, Some(budget.range_kept));
+    let reserve_range = budget.reserve.duration(budget.range_kept / budget.v) * budget.v_res;
+    let reserve = common.result(Mission::Reserve, reserve, reserve_range, None);
+    (main, reserve)
+}
 
-    // Eq. 36: Range = (energy left for cruise) / (cruise power) x cruise speed.
-    let main_cruise_energy = energy - main_nc;
-    let range = (main_cruise_energy / main_pd * v).max(0.0);
-    // Keeping the reserve, Table 1's: E = E_nc,main + E_nc,res + R (P_main + f P_res) / V;
-    // a time or distance rule's fixed reserve cruise T: E = E_nc,main + E_nc,res + P_res T + R P_main / V.
-    let v_res = params.speed(Mission::Reserve);
-    let reserve = params.reserve_rule.cruise(f, v_res);
-    let range_kept = match reserve {
-        ReserveCruise::Fraction(f) => (energy - main_nc - res_nc) * v / (main_pd + f * res_pd),
-        ReserveCruise::Seconds(t) => (energy - main_nc - res_nc - res_pd * t) * v / main_pd,
-        // E (1 - share) = E_nc,main + R P_main / V: no reserve mission in the budget.
-        ReserveCruise::EnergyLeft(share) => (energy * (1.0 - share) - main_nc) * v / main_pd,
+/// The aircraft with its level-cruise incidence solved for these parameters where its file asks
+/// for one (no angle below stall: it stays 0; the cruise then cannot trim and says so).
+fn designed<'a>(aircraft: &'a Aircraft, params: &MissionParams, atmosphere: Atmosphere) -> Cow<'a, Aircraft> {
+    if !aircraft.level_cruise_incidence {
+        return Cow::Borrowed(aircraft);
     }
-    .max(0.0);
-    set_cruise(&mut main_segments, range / v);
-    set_cruise(&mut res_segments, reserve.duration(range_kept / v));
+    let mut a = aircraft.clone();
+    design_incidence(&mut a, params, atmosphere);
+    Cow::Owned(a)
+}
 
-    // With a pack: the missions are flown at the cruise the pack allows, reserve kept.
-    let run = aircraft.pack.as_ref().map(|p| {
-        super::pack::fly(p, [&main_segments, &res_segments], eta, reserve, range_kept / v, settings.keep_traces)
-    });
-    if let Some(run) = &run {
-        set_cruise(&mut main_segments, run.cruise_s);
-        set_cruise(&mut res_segments, reserve.duration(run.cruise_s));
-        for (segments, points) in [(&mut main_segments, &run.points[0]), (&mut res_segments, &run.points[1])] {
-            // Every segment, flown on the pack or not (an energy rule flies no reserve on it).
-            for (i, s) in segments.iter_mut().enumerate() {
-                if settings.keep_traces {
-                    s.pack = points.get(i).cloned().unwrap_or_default();
-                } else {
-                    s.drop_steps();
-                }
-            }
+/// The parameters with a best-endurance reserve's speed solved for this aircraft at the
+/// reserve's altitude, and why the reserve cannot be flown if no such speed trims.
+fn with_reserve_speed(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    atmosphere: Atmosphere,
+) -> (MissionParams, Option<String>) {
+    let mut p = *params;
+    if p.reserve_rule.speed != ReserveSpeed::BestEndurance {
+        return (p, None);
+    }
+    let h = p.reserve.cruise_altitude_m;
+    match super::endurance::best_endurance_speed(aircraft, h, atmosphere, p.cruise_speed_mps) {
+        Some(e) => {
+            p.reserve_cruise_speed_mps = Some(e.speed);
+            (p, None)
+        }
+        None => {
+            let why = format!(
+                "no best-endurance speed: steady wing-borne flight at {h} m trims below stall at no speed from {:.0} to {:.0} m/s (with the 1.3 V_S margin)",
+                0.3 * p.cruise_speed_mps,
+                1.5 * p.cruise_speed_mps
+            );
+            (p, Some(why))
         }
     }
+}
 
-    let hover = hover_power(aircraft, settings.atmosphere, params.hover_altitude_m);
-    let finish = |mission, segments: Vec<SegmentResult>, nc: f64, pc: f64, range: f64, kept| {
-        let total = nc + segments.iter().filter(|s| s.kind == SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;
-        let (status, mut reason) = judge(&segments);
-        let mut status = status;
-        let short = if mission == Mission::Main && main_cruise_energy <= 0.0 {
-            Some(format!("non-cruise segments draw {:.1} kWh of {:.1} kWh available", nc / 3.6e6, energy / 3.6e6))
-        } else if energy - main_nc - res_nc <= 0.0 {
+/// A mission's segments flown, before its cruise is sized.
+struct Flown {
+    segments: Vec<SegmentResult>,
+    /// Drawn energy of all but cruise, J.
+    noncruise: f64,
+    /// The cruise's rotor power, W.
+    cruise_power: f64,
+}
+
+impl Flown {
+    /// Sizes the steady cruise: its duration, and with it its energy and distance.
+    fn set_cruise(&mut self, duration: f64) {
+        for s in self.segments.iter_mut().filter(|s| s.kind == SegmentKind::Cruise) {
+            s.set_steady_duration(duration);
+        }
+    }
+}
+
+/// Flies one mission's segments, in parallel (each is independent given its plan), at fixed
+/// steps or to the tolerance (`Settings::steps_by_tolerance`), keeping what the traces and a
+/// pack need.
+fn fly_mission(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    mission: Mission,
+    landing: Landing,
+    settings: Settings,
+) -> Flown {
+    // A pack needs every step's power and time, traces or not.
+    let keep = match (settings.keep_traces, aircraft.pack.is_some()) {
+        (true, _) => Keep::Everything,
+        (false, true) => Keep::Power,
+        (false, false) => Keep::Totals,
+    };
+    let stepping = if settings.steps_by_tolerance(params) {
+        Stepping::Tolerance(Tolerance {
+            relative: params.tolerance,
+            max_dt: params.max_dt_s,
+            resolution: params.limit_resolution_s,
+        })
+    } else {
+        Stepping::Fixed(params.dt_s)
+    };
+    let segments: Vec<SegmentResult> = params
+        .plan(mission, landing)
+        .par_iter()
+        .map(|plan| fly_segment(aircraft, plan, settings.atmosphere, stepping, keep))
+        .collect();
+    let eta = settings.basis.efficiency(aircraft);
+    let noncruise = segments.iter().filter(|s| s.kind != SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;
+    let cruise_power = segments.iter().find(|s| s.kind == SegmentKind::Cruise).map_or(0.0, |s| s.trace.power[0]);
+    Flown { segments, noncruise, cruise_power }
+}
+
+/// Eq. 36's energy budget of a main mission and its reserve.
+struct Budget {
+    /// Energy available, J.
+    energy: f64,
+    /// Main and reserve non-cruise energy, J.
+    main_nc: f64,
+    res_nc: f64,
+    /// Energy left for the main cruise without a reserve, J.
+    main_cruise_energy: f64,
+    /// Cruise speeds, m/s.
+    v: f64,
+    v_res: f64,
+    /// Main cruise distance: with no reserve kept, and keeping the reserve, m.
+    range: f64,
+    range_kept: f64,
+    /// The reserve's cruise, as its rule sizes it.
+    reserve: ReserveCruise,
+}
+
+impl Budget {
+    fn of(energy: f64, params: &MissionParams, eta: f64, main: &Flown, reserve: &Flown) -> Self {
+        let v = params.cruise_speed_mps;
+        let f = params.reserve_range_fraction;
+        let (main_nc, res_nc) = (main.noncruise, reserve.noncruise);
+        let (main_pd, res_pd) = (main.cruise_power / eta, reserve.cruise_power / eta);
+        // Eq. 36: Range = (energy left for cruise) / (cruise power) x cruise speed.
+        let main_cruise_energy = energy - main_nc;
+        let range = (main_cruise_energy / main_pd * v).max(0.0);
+        // Keeping the reserve, Table 1's: E = E_nc,main + E_nc,res + R (P_main + f P_res) / V;
+        // a time or distance rule's fixed reserve cruise T: E = E_nc,main + E_nc,res + P_res T + R P_main / V.
+        let v_res = params.speed(Mission::Reserve);
+        let reserve_cruise = params.reserve_rule.cruise(f, v_res);
+        let range_kept = match reserve_cruise {
+            ReserveCruise::Fraction(f) => (energy - main_nc - res_nc) * v / (main_pd + f * res_pd),
+            ReserveCruise::Seconds(t) => (energy - main_nc - res_nc - res_pd * t) * v / main_pd,
+            // E (1 - share) = E_nc,main + R P_main / V: no reserve mission in the budget.
+            ReserveCruise::EnergyLeft(share) => (energy * (1.0 - share) - main_nc) * v / main_pd,
+        }
+        .max(0.0);
+        Budget { energy, main_nc, res_nc, main_cruise_energy, v, v_res, range, range_kept, reserve: reserve_cruise }
+    }
+
+    /// Why the budget fails a mission: no energy left for its cruise, or none for a reserve.
+    fn short(&self, mission: Mission, noncruise: f64) -> Option<String> {
+        if mission == Mission::Main && self.main_cruise_energy <= 0.0 {
+            Some(format!(
+                "non-cruise segments draw {:.1} kWh of {:.1} kWh available",
+                noncruise / 3.6e6,
+                self.energy / 3.6e6
+            ))
+        } else if self.energy - self.main_nc - self.res_nc <= 0.0 {
             Some(format!(
                 "main and reserve non-cruise segments draw {:.1} kWh of {:.1} kWh available: no reserve can be kept",
-                (main_nc + res_nc) / 3.6e6,
-                energy / 3.6e6
+                (self.main_nc + self.res_nc) / 3.6e6,
+                self.energy / 3.6e6
             ))
         } else {
             None
-        };
-        if let Some(msg) = short {
+        }
+    }
+}
+
+/// With a pack: both missions flown on it at the cruise it allows, reserve kept; each segment's
+/// pack state kept with the traces, the per-step values dropped without them.
+fn fly_pack(
+    pack: &crate::physics::battery::Pack,
+    missions: [&mut Flown; 2],
+    eta: f64,
+    budget: &Budget,
+    keep_traces: bool,
+) -> super::pack::PackRun {
+    let [main, reserve] = missions;
+    let run = super::pack::fly(
+        pack,
+        [&main.segments, &reserve.segments],
+        eta,
+        budget.reserve,
+        budget.range_kept / budget.v,
+        keep_traces,
+    );
+    main.set_cruise(run.cruise_s);
+    reserve.set_cruise(budget.reserve.duration(run.cruise_s));
+    for (flown, points) in [(main, &run.points[0]), (reserve, &run.points[1])] {
+        // Every segment, flown on the pack or not (an energy rule flies no reserve on it).
+        for (i, s) in flown.segments.iter_mut().enumerate() {
+            if keep_traces {
+                s.pack = points.get(i).cloned().unwrap_or_default();
+            } else {
+                s.drop_steps();
+            }
+        }
+    }
+    run
+}
+
+/// What both missions' results share.
+struct Common<'a> {
+    landing: Landing,
+    eta: f64,
+    /// Static hover rotor power, W.
+    hover: f64,
+    budget: &'a Budget,
+    pack: Option<&'a super::pack::PackRun>,
+    unflyable: Option<&'a str>,
+    params: &'a MissionParams,
+}
+
+impl Common<'_> {
+    /// A mission's result: its totals and range, judged by its steps' flags, the energy budget,
+    /// the reserve's speed, the pack and the finiteness of every number.
+    fn result(&self, mission: Mission, flown: Flown, range: f64, kept: Option<f64>) -> MissionResult {
+        let Flown { segments, noncruise: nc, cruise_power: pc } = flown;
+        let eta = self.eta;
+        let total = nc + segments.iter().filter(|s| s.kind == SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;
+        let (mut status, mut reason) = judge(&segments);
+        if let Some(msg) = self.budget.short(mission, nc) {
             status = Status::Failed;
             reason = if reason.is_empty() { msg } else { format!("{msg}; {reason}") };
         }
         let mi = usize::from(mission == Mission::Reserve);
+        let reserve = self.budget.reserve;
         let mut r = MissionResult {
             mission,
-            landing,
+            landing: self.landing,
             segments,
             efficiency: eta,
-            hover_rotor_power: hover,
+            hover_rotor_power: self.hover,
             cruise_rotor_power: pc,
             total_energy: total,
             noncruise_energy: nc,
@@ -362,20 +476,20 @@ pub fn evaluate(
             status,
             reason,
             // An energy rule flies no reserve on the pack: that mission has no pack state.
-            pack: run
-                .as_ref()
+            pack: self
+                .pack
                 .filter(|_| mi == 0 || !matches!(reserve, ReserveCruise::EnergyLeft(_)))
                 .map(|p| p.summaries[mi]),
-            battery_range: run.as_ref().filter(|_| mi == 0).map(|p| p.cruise_s * v),
-            binding: run.as_ref().and_then(|p| p.binding.clone()),
-            reserve_rule: params.reserve_rule.describe(f),
-            cruise_speed: params.speed(mission),
+            battery_range: self.pack.filter(|_| mi == 0).map(|p| p.cruise_s * self.budget.v),
+            binding: self.pack.and_then(|p| p.binding.clone()),
+            reserve_rule: self.params.reserve_rule.describe(self.params.reserve_range_fraction),
+            cruise_speed: self.params.speed(mission),
             oei_ok: None,
         };
-        if let Some(msg) = &unflyable {
-            r.fail(msg.clone());
+        if let Some(msg) = self.unflyable {
+            r.fail(msg.to_string());
         }
-        if let Some(p) = run.as_ref().filter(|p| !p.feasible) {
+        if let Some(p) = self.pack.filter(|p| !p.feasible) {
             let b = p.binding.as_ref().expect("an infeasible pack names its limit");
             let msg = format!(
                 "pack: {} in {} at t = {:.1} s of the {} mission",
@@ -391,11 +505,7 @@ pub fn evaluate(
             r.fail(format!("non-finite {what}: the inputs are outside the model's range"));
         }
         r
-    };
-    let main = finish(Mission::Main, main_segments, main_nc, main_pc, range, Some(range_kept));
-    let reserve_range = reserve.duration(range_kept / v) * v_res;
-    let reserve = finish(Mission::Reserve, res_segments, res_nc, res_pc, reserve_range, None);
-    (main, reserve)
+    }
 }
 
 /// Whether every value is finite: a fold without an early exit, which the compiler vectorizes
@@ -466,12 +576,6 @@ pub fn first_non_finite(r: &MissionResult) -> Option<String> {
         }
     }
     None
-}
-
-fn set_cruise(segments: &mut [SegmentResult], duration: f64) {
-    for s in segments.iter_mut().filter(|s| s.kind == SegmentKind::Cruise) {
-        s.set_steady_duration(duration);
-    }
 }
 
 /// Status and reason from the segments' flags.

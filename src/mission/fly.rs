@@ -2,13 +2,15 @@
 //! power (Eqs. 1-7), once per time step, recorded as columns. Energy integrates the steps.
 //! Holds no equations of its own beyond joining the physics; writes no files.
 
-use super::plan::{Attitude, SegmentKind, SegmentPlan};
+use super::plan::{Attitude, SegmentPlan};
+use super::quadrature::{self, Point, Tolerance};
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
 use crate::physics::rotor::OperatingPoint;
 use crate::physics::trim::{Allocator, Mode, Role, Trim};
 use crate::physics::wing::{Flow, WingState};
 use crate::physics::G;
+use crate::vocab::SegmentKind;
 
 /// Step flags (a bit set).
 pub mod flag {
@@ -416,73 +418,116 @@ struct Integrals {
     energy_error: f64,
 }
 
-/// Flies a segment with time step `dt` (the last step shortened to end exactly at the duration).
-/// With `keep_trace` every step is kept in the result's trace; without, only the totals.
+/// How a segment's steps are sized.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stepping {
+    /// Every `dt` s, the last step shortened to end exactly at the duration.
+    Fixed(f64),
+    /// Chosen by an error estimate to a tolerance (`quadrature`). Keeps at most every instant's
+    /// time and power (`Keep::Everything` keeps what `Keep::Power` does: per-step rows need
+    /// fixed steps, so a run that keeps them flies `Fixed`).
+    Tolerance(Tolerance),
+}
+
+/// Flies a segment: its steps sized as `stepping` says, keeping what `keep` says of them. A
+/// cruise (or a segment of no duration) is one steady step.
 pub fn fly_segment(
     aircraft: &Aircraft,
     plan: &SegmentPlan,
     atmosphere: Atmosphere,
-    dt: f64,
-    keep_trace: bool,
-) -> SegmentResult {
-    fly_segment_keeping(aircraft, plan, atmosphere, dt, if keep_trace { Keep::Everything } else { Keep::Totals })
-}
-
-/// `fly_segment`, keeping what `keep` says of every step.
-pub fn fly_segment_keeping(
-    aircraft: &Aircraft,
-    plan: &SegmentPlan,
-    atmosphere: Atmosphere,
-    dt: f64,
+    stepping: Stepping,
     keep: Keep,
 ) -> SegmentResult {
     let modes = modes(aircraft, plan.attitude);
     if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
         return steady(aircraft, plan, &modes, atmosphere);
     }
-    let n = (plan.duration / dt - 1e-9).ceil().max(1.0) as usize;
-    let mut trace = empty_trace(aircraft, if keep == Keep::Totals { 0 } else { n + 1 });
     // At a fixed attitude the allocation matrix is the same every step: factor it once.
     let allocator = match plan.attitude {
         Attitude::Fixed(p) => Some(aircraft.layout.allocator(&modes, p)),
         Attitude::WingBorne | Attitude::FlightPath { .. } => None,
     };
-    let (mut x, mut energy, mut tally) = (0.0, 0.0, Tally::default());
-    let mut prev: Option<(f64, f64, f64)> = None; // (t, vx, power)
-    let mut guess = 0.0;
-    // The trapezoidal energy over every second step, for Richardson's error estimate.
-    let (mut coarse, mut even): (f64, Option<(f64, f64)>) = (0.0, None);
-    for i in 0..=n {
-        let t = if i == n { plan.duration } else { i as f64 * dt };
-        let s = step(aircraft, plan, &modes, allocator.as_ref(), atmosphere, t, guess);
-        guess = s.trim.pitch;
-        if let Some((t0, vx0, _)) = prev {
-            x += 0.5 * (vx0 + s.vx) * (t - t0); // Eq. 18, trapezoidal
-        }
-        let (p, f, _) = record(
-            aircraft,
-            &modes,
-            atmosphere,
-            &s,
-            x,
-            (keep != Keep::Totals).then_some(&mut trace),
-            keep == Keep::Everything,
-        );
-        if let Some((t0, _, p0)) = prev {
-            energy += 0.5 * (p0 + p) * (t - t0);
-        }
-        if i % 2 == 0 || i == n {
-            if let Some((t0, p0)) = even {
-                coarse += 0.5 * (p0 + p) * (t - t0);
-            }
-            even = Some((t, p));
-        }
-        tally.add(t, prev.map_or(0.0, |(t0, _, _)| t - t0), p, f);
-        prev = Some((t, s.vx, p));
+    let flight = Flight { aircraft, plan, modes: &modes, allocator: allocator.as_ref(), atmosphere };
+    match stepping {
+        Stepping::Fixed(dt) => flight.fixed(dt, keep),
+        Stepping::Tolerance(tol) => flight.to_tolerance(tol, keep != Keep::Totals),
     }
-    // Trapezoid error goes as h^2: E - E_h ~ (E_h - E_2h) / 3.
-    let integrals = Integrals { energy, distance: x, energy_error: (energy - coarse).abs() / 3.0 };
-    tally.result(plan, plan.duration, integrals, trace)
+}
+
+/// A transient segment being flown: what every step of it shares.
+struct Flight<'a> {
+    aircraft: &'a Aircraft,
+    plan: &'a SegmentPlan,
+    modes: &'a [Mode],
+    allocator: Option<&'a Allocator<'a>>,
+    atmosphere: Atmosphere,
+}
+
+impl Flight<'_> {
+    fn step(&self, t: f64, guess: f64) -> Step {
+        step(self.aircraft, self.plan, self.modes, self.allocator, self.atmosphere, t, guess)
+    }
+
+    /// Every `dt` s; energy and distance trapezoidal, the energy's error by Richardson's
+    /// estimate from the same steps taken two at a time.
+    fn fixed(&self, dt: f64, keep: Keep) -> SegmentResult {
+        let (aircraft, plan) = (self.aircraft, self.plan);
+        let n = (plan.duration / dt - 1e-9).ceil().max(1.0) as usize;
+        let mut trace = empty_trace(aircraft, if keep == Keep::Totals { 0 } else { n + 1 });
+        let (mut x, mut energy, mut tally) = (0.0, 0.0, Tally::default());
+        let mut prev: Option<(f64, f64, f64)> = None; // (t, vx, power)
+        let mut guess = 0.0;
+        // The trapezoidal energy over every second step, for Richardson's error estimate.
+        let (mut coarse, mut even): (f64, Option<(f64, f64)>) = (0.0, None);
+        for i in 0..=n {
+            let t = if i == n { plan.duration } else { i as f64 * dt };
+            let s = self.step(t, guess);
+            guess = s.trim.pitch;
+            if let Some((t0, vx0, _)) = prev {
+                x += 0.5 * (vx0 + s.vx) * (t - t0); // Eq. 18, trapezoidal
+            }
+            let kept = (keep != Keep::Totals).then_some(&mut trace);
+            let (p, f, _) = record(aircraft, self.modes, self.atmosphere, &s, x, kept, keep == Keep::Everything);
+            if let Some((t0, _, p0)) = prev {
+                energy += 0.5 * (p0 + p) * (t - t0);
+            }
+            if i % 2 == 0 || i == n {
+                if let Some((t0, p0)) = even {
+                    coarse += 0.5 * (p0 + p) * (t - t0);
+                }
+                even = Some((t, p));
+            }
+            tally.add(t, prev.map_or(0.0, |(t0, _, _)| t - t0), p, f);
+            prev = Some((t, s.vx, p));
+        }
+        // Trapezoid error goes as h^2: E - E_h ~ (E_h - E_2h) / 3.
+        let integrals = Integrals { energy, distance: x, energy_error: (energy - coarse).abs() / 3.0 };
+        tally.result(plan, plan.duration, integrals, trace)
+    }
+
+    /// Instants chosen by the adaptive quadrature to `tol`; with `keep_power` the time and power
+    /// of every instant evaluated, in time order (what a battery pack's pass reads).
+    fn to_tolerance(&self, tol: Tolerance, keep_power: bool) -> SegmentResult {
+        let guess = std::cell::Cell::new(0.0);
+        let eval = |t: f64| -> Point {
+            let s = self.step(t, guess.get());
+            guess.set(s.trim.pitch);
+            let (power, flags, limit_ratio) = record(self.aircraft, self.modes, self.atmosphere, &s, 0.0, None, false);
+            Point { t, power, vx: s.vx, flags, limit_ratio }
+        };
+        let q = quadrature::integrate(eval, self.plan.duration, tol);
+        let mut tally = Tally::default();
+        for (i, p) in q.points.iter().enumerate() {
+            tally.add(p.t, if i > 0 { p.t - q.points[i - 1].t } else { 0.0 }, p.power, p.flags);
+        }
+        let mut trace = empty_trace(self.aircraft, 0);
+        if keep_power {
+            trace.t = q.points.iter().map(|p| p.t).collect();
+            trace.power = q.points.iter().map(|p| p.power).collect();
+        }
+        let integrals = Integrals { energy: q.energy, distance: q.distance, energy_error: q.energy_error };
+        tally.result(self.plan, self.plan.duration, integrals, trace)
+    }
 }
 
 /// Steady flight (cruise): one trimmed step stands for the whole segment.
@@ -513,167 +558,4 @@ impl SegmentResult {
         self.energy = self.trace.power[0] * duration;
         self.distance = self.trace.vx[0] * duration;
     }
-}
-
-/// How the steps of the transient segments are sized when only their totals are kept.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tolerance {
-    /// Relative error of a segment's energy (and distance) to aim at.
-    pub relative: f64,
-    /// Longest step, s: the first panels are this long, so nothing shorter than about this is
-    /// skipped before the error estimate can see it.
-    pub max_dt: f64,
-    /// Where a flag changes (a limit, the vortex ring), steps are halved down to this, s: the
-    /// first failing instant is known to within it.
-    pub resolution: f64,
-}
-
-/// One evaluated instant of a segment.
-#[derive(Debug, Clone, Copy)]
-struct Point {
-    t: f64,
-    power: f64,
-    vx: f64,
-    flags: u32,
-    /// Largest share of a rotor's thrust limit or motor rating used (1 at the limit).
-    limit_ratio: f64,
-}
-
-/// Simpson's rule over [a, b] with midpoint m, of power and of horizontal speed.
-fn simpson(a: &Point, m: &Point, b: &Point) -> (f64, f64) {
-    let h = (b.t - a.t) / 6.0;
-    (h * (a.power + 4.0 * m.power + b.power), h * (a.vx + 4.0 * m.vx + b.vx))
-}
-
-/// The parabola through a, m, b (m midway) at t.
-fn parabola(a: f64, m: f64, b: f64, s: f64) -> f64 {
-    // s in [0, 1] over [a, b]: Lagrange form on nodes 0, 1/2, 1.
-    a * (2.0 * s - 1.0) * (s - 1.0) - 4.0 * m * s * (s - 1.0) + b * s * (2.0 * s - 1.0)
-}
-
-/// Flies a transient segment keeping only its totals, with steps sized by an error estimate
-/// (adaptive Simpson, Lyness 1969): each panel [a, b] is split in two and the two halves'
-/// Simpson sums compared with the whole's; a panel is accepted when that difference / 15 is
-/// within its share of `relative` x the segment's energy, when Simpson's parabola predicts the
-/// quarter points' power within `relative` x the segment's peak power where the power comes near
-/// that peak and, elsewhere, within the energy share integrated over the panel, and when no flag
-/// changes across it nor a rotor comes within 2 % of its thrust limit or motor rating, unless
-/// the panel is already `resolution` short. Energy and distance take the accepted panels'
-/// Richardson-corrected sums.
-pub fn fly_segment_to_tolerance(
-    aircraft: &Aircraft,
-    plan: &SegmentPlan,
-    atmosphere: Atmosphere,
-    tol: Tolerance,
-) -> SegmentResult {
-    fly_segment_to_tolerance_keeping(aircraft, plan, atmosphere, tol, false)
-}
-
-/// `fly_segment_to_tolerance`, keeping with `keep_power` the time and power of every instant
-/// evaluated, in time order (what a battery pack's pass reads, as `Keep::Power`).
-pub fn fly_segment_to_tolerance_keeping(
-    aircraft: &Aircraft,
-    plan: &SegmentPlan,
-    atmosphere: Atmosphere,
-    tol: Tolerance,
-    keep_power: bool,
-) -> SegmentResult {
-    let modes = modes(aircraft, plan.attitude);
-    if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
-        return steady(aircraft, plan, &modes, atmosphere);
-    }
-    let allocator = match plan.attitude {
-        Attitude::Fixed(p) => Some(aircraft.layout.allocator(&modes, p)),
-        Attitude::WingBorne | Attitude::FlightPath { .. } => None,
-    };
-    let guess = std::cell::Cell::new(0.0);
-    let eval = |t: f64| -> Point {
-        let s = step(aircraft, plan, &modes, allocator.as_ref(), atmosphere, t, guess.get());
-        guess.set(s.trim.pitch);
-        let (power, flags, limit_ratio) = record(aircraft, &modes, atmosphere, &s, 0.0, None, false);
-        Point { t, power, vx: s.vx, flags, limit_ratio }
-    };
-    let duration = plan.duration;
-    let panels = (duration / tol.max_dt.max(tol.resolution) - 1e-9).ceil().max(1.0) as usize;
-    let grid: Vec<Point> = (0..=2 * panels).map(|i| eval(duration * i as f64 / (2 * panels) as f64)).collect();
-    // Scales of the error shares, from the first panels.
-    let (mut first_energy, mut peak) = (0.0, 0.0f64);
-    for k in 0..panels {
-        first_energy += simpson(&grid[2 * k], &grid[2 * k + 1], &grid[2 * k + 2]).0;
-    }
-    for p in &grid {
-        peak = peak.max(p.power.abs());
-    }
-    let energy_tol = tol.relative * first_energy.abs().max(peak * duration * 1e-3);
-    let power_tol = tol.relative * peak.max(1.0);
-    let mut points: Vec<Point> = vec![grid[0]];
-    let (mut energy, mut distance, mut error) = (0.0, 0.0, 0.0);
-    struct Ctx<'e, F: Fn(f64) -> Point> {
-        eval: &'e F,
-        power_tol: f64,
-        peak: f64,
-        resolution: f64,
-    }
-    /// Refines [a, b] (midpoint m, Simpson sums `whole`) to `eps`; pushes the points after a in
-    /// time order; returns (energy, distance, estimated energy error).
-    fn panel<F: Fn(f64) -> Point>(
-        c: &Ctx<F>,
-        a: Point,
-        m: Point,
-        b: Point,
-        whole: (f64, f64),
-        eps: f64,
-        out: &mut Vec<Point>,
-    ) -> (f64, f64, f64) {
-        let l = (c.eval)(0.5 * (a.t + m.t));
-        let r = (c.eval)(0.5 * (m.t + b.t));
-        let (left, right) = (simpson(&a, &l, &m), simpson(&m, &r, &b));
-        let diff = (left.0 + right.0 - whole.0, left.1 + right.1 - whole.1);
-        let pointwise = (l.power - parabola(a.power, m.power, b.power, 0.25))
-            .abs()
-            .max((r.power - parabola(a.power, m.power, b.power, 0.75)).abs());
-        let five = [&a, &l, &m, &r, &b];
-        let flags_change = five.iter().any(|p| p.flags != a.flags);
-        let near_limit = five.iter().any(|p| p.limit_ratio > 0.98) && five.iter().any(|p| p.limit_ratio <= 1.0);
-        let short = b.t - a.t <= 2.0 * c.resolution;
-        // The parabola's misfit at the quarter points, within the tolerance x the peak power
-        // where the power comes near the peak (so the peak is sampled as finely as it bends);
-        // elsewhere only its integral over the panel, a bound of Simpson's difference that no
-        // cancellation can hide, within the bound the difference has.
-        let highest = five.iter().map(|p| p.power).fold(f64::MIN, f64::max);
-        let below_peak = highest + 2.0 * pointwise < c.peak - c.power_tol;
-        let misfit_ok = pointwise <= c.power_tol || (below_peak && pointwise * (b.t - a.t) <= 15.0 * eps);
-        let accurate = diff.0.abs() <= 15.0 * eps && misfit_ok;
-        if short || (accurate && !flags_change && !near_limit) {
-            out.extend([l, m, r, b]);
-            // Simpson's estimate assumes a smooth integrand. A short panel accepted because it
-            // can no longer be split may hold a jump (a rotor that stops drops its profile power):
-            // there the parabola's misfit over the panel, / 2, bounds the error instead.
-            // Elsewhere the larger of Simpson's difference and the misfit's integral, / 15.
-            let misfit = pointwise * (b.t - a.t);
-            let err = diff.0.abs().max(misfit) / if accurate { 15.0 } else { 2.0 };
-            return (left.0 + right.0 + diff.0 / 15.0, left.1 + right.1 + diff.1 / 15.0, err);
-        }
-        let one = panel(c, a, l, m, left, 0.5 * eps, out);
-        let two = panel(c, m, r, b, right, 0.5 * eps, out);
-        (one.0 + two.0, one.1 + two.1, one.2 + two.2)
-    }
-    let ctx = Ctx { eval: &eval, power_tol, peak, resolution: tol.resolution };
-    for k in 0..panels {
-        let (a, m, b) = (grid[2 * k], grid[2 * k + 1], grid[2 * k + 2]);
-        let (e, d, err) = panel(&ctx, a, m, b, simpson(&a, &m, &b), energy_tol / panels as f64, &mut points);
-        energy += e;
-        distance += d;
-        error += err;
-    }
-    let mut tally = Tally::default();
-    for (i, p) in points.iter().enumerate() {
-        tally.add(p.t, if i > 0 { p.t - points[i - 1].t } else { 0.0 }, p.power, p.flags);
-    }
-    let mut trace = empty_trace(aircraft, 0);
-    if keep_power {
-        trace.t = points.iter().map(|p| p.t).collect();
-        trace.power = points.iter().map(|p| p.power).collect();
-    }
-    tally.result(plan, duration, Integrals { energy, distance, energy_error: error }, trace)
 }

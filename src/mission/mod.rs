@@ -7,5 +7,6 @@ pub mod fly;
 pub mod oei;
 pub mod pack;
 pub mod plan;
+pub mod quadrature;
 pub mod tilt;
 pub mod trajectory;

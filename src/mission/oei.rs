@@ -8,11 +8,12 @@
 //! C-rate, cell voltage); the failure's transient is not modelled.
 
 use super::evaluate::{evaluate, Settings};
-use super::fly::{flag, fly_segment_keeping, Keep, SegmentResult};
-use super::plan::{Landing, Mission, MissionParams, SegmentKind};
+use super::fly::{flag, fly_segment, Keep, SegmentResult, Stepping};
+use super::plan::MissionParams;
 use crate::catalog::Aircraft;
 use crate::physics::battery::{limit_names, LIMIT_C_RATE, LIMIT_POWER, LIMIT_VOLTAGE};
 use crate::physics::trim::Layout;
+use crate::vocab::{Landing, Mission, SegmentKind};
 use rayon::prelude::*;
 
 /// One segment of the main mission with one group's failure.
@@ -85,7 +86,7 @@ pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, set
     let eta = settings.basis.efficiency(aircraft);
     let segments = params.plan(Mission::Main, landing);
     let fly = |a: &Aircraft, keep| -> Vec<SegmentResult> {
-        segments.par_iter().map(|s| fly_segment_keeping(a, s, atm, params.dt_s, keep)).collect()
+        segments.par_iter().map(|s| fly_segment(a, s, atm, Stepping::Fixed(params.dt_s), keep)).collect()
     };
     let intact = fly(aircraft, Keep::Totals);
     // With a pack: the charge the intact aircraft has at each step (flown on the pack), at which

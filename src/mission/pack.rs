@@ -4,8 +4,9 @@
 //! at the end of the reserve stays at or above the usable floor, ohmic losses included.
 
 use super::fly::SegmentResult;
-use super::plan::{ReserveCruise, SegmentKind};
+use super::plan::ReserveCruise;
 use crate::physics::battery::{limit_names, Pack, PackPoint, State, LIMIT_SOC};
+use crate::vocab::SegmentKind;
 
 /// Longest step of the pack's integration through a steady cruise, s.
 const CRUISE_STEP_S: f64 = 10.0;

@@ -3,74 +3,8 @@
 //! flying them is `fly`'s job.
 
 use super::trajectory::Profile;
+use crate::vocab::{Landing, Mission, SegmentKind};
 use serde::{Deserialize, Serialize};
-
-/// Main mission or reserve (Table 1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mission {
-    Main,
-    Reserve,
-}
-
-/// How the transition descent ends (Sec. 3.2.2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Landing {
-    /// Mirror of the climb, level attitude (Table 5's Eq. 27 coefficients).
-    Vertical,
-    /// Linear glide at the pitch of Eq. 35.
-    NonVertical,
-}
-
-/// The flight phases, as the paper consolidates them (Sec. 2.1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SegmentKind {
-    HoverClimb,
-    TransitionClimb,
-    Cruise,
-    TransitionDescent,
-    HoverDescent,
-}
-
-impl Mission {
-    pub fn name(self) -> &'static str {
-        match self {
-            Mission::Main => "main",
-            Mission::Reserve => "reserve",
-        }
-    }
-}
-
-impl Landing {
-    pub fn name(self) -> &'static str {
-        match self {
-            Landing::Vertical => "vertical",
-            Landing::NonVertical => "non_vertical",
-        }
-    }
-}
-
-impl SegmentKind {
-    pub const ALL: [SegmentKind; 5] = [
-        SegmentKind::HoverClimb,
-        SegmentKind::TransitionClimb,
-        SegmentKind::Cruise,
-        SegmentKind::TransitionDescent,
-        SegmentKind::HoverDescent,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            SegmentKind::HoverClimb => "hover_climb",
-            SegmentKind::TransitionClimb => "transition_climb",
-            SegmentKind::Cruise => "cruise",
-            SegmentKind::TransitionDescent => "transition_descent",
-            SegmentKind::HoverDescent => "hover_descent",
-        }
-    }
-}
 
 /// How the pitch attitude is set in a segment.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,17 +1,9 @@
-//! Outputs at the edge: part files as cases finish, shard manifests, the polars aggregation and
-//! the fleet table. Reads results, never recomputes physics.
+//! Outputs at the edge, in two halves that never import each other back: `write` makes files
+//! (columns, coded pages, part files, manifests, where a run lands), `present` reads what a run
+//! wrote and shows it (the polars aggregation, tables, the report, comparisons, figures, the
+//! selection of cases to record). `record` streams rerun recordings. Reads results, never
+//! recomputes physics.
 
-pub mod aggregate;
-pub mod coded;
-pub mod columns;
-pub mod compare;
-pub mod figures;
-pub mod manifest;
-pub mod parts;
-pub mod place;
-pub mod plots;
-#[cfg(feature = "rerun")]
+pub mod present;
 pub mod record;
-pub mod report;
-pub mod select;
-pub mod table;
+pub mod write;

@@ -1,10 +1,11 @@
 //! Memory a run will need, estimated before it starts from its cases, steps and outputs, so
 //! that a run too big for the machine is refused with a message instead of being killed by the
 //! kernel halfway. The figures per case, per step and per row are what the data structures hold
-//! (measured against peak RSS in the README's reliability section); the estimate errs high.
+//! (measured against peak RSS: docs/reliability.md); the estimate errs high.
 
 use super::{variants, Plan};
-use crate::mission::plan::{Landing, Mission, MissionParams, SegmentKind};
+use crate::mission::plan::MissionParams;
+use crate::vocab::{Landing, Mission, SegmentKind};
 use std::collections::BTreeSet;
 
 /// Resident size of the program before any case: binary, allocator arenas, thread stacks, the
@@ -100,9 +101,9 @@ pub fn steps(params: &MissionParams, landings: &[Landing]) -> u64 {
     n as u64
 }
 
-/// The estimate for a run of `plan` (or a shard of it). Threads share the chunk in flight, so
-/// their number does not change it.
-pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
+/// The estimate for a run of `plan` (or a shard of it) whose study flies Table 1's missions or
+/// not (`flies_missions`). Threads share the chunk in flight, so their number does not change it.
+pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>, flies_missions: bool) -> Need {
     let (k, n) = shard.unwrap_or((1, 1));
     let cases = plan.shard(k, n);
     let mut need = Need {
@@ -111,8 +112,8 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>) -> Need {
         cases: cases.len() as u64,
         ..Need::default()
     };
-    // The tilt study flies no mission: a row per shaft angle and speed.
-    if plan.study == super::file::Study::Tilt {
+    // A study that flies no mission (the tilt study: a row per shaft angle and speed).
+    if !flies_missions {
         return need;
     }
     // The mission parameters cases fly with: the pipeline's, and each distinct swept set of

@@ -3,8 +3,9 @@
 use super::variants::{Combine, Values};
 use super::PipelineError;
 use crate::mission::evaluate::PowerBasis;
-use crate::mission::plan::{Mission, MissionParams};
+use crate::mission::plan::MissionParams;
 use crate::physics::atmosphere::Atmosphere;
+use crate::vocab::Mission;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -49,66 +50,6 @@ pub struct SweepSpec {
     pub parameters: BTreeMap<String, Values>,
 }
 
-/// What a pipeline computes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Study {
-    /// Missions of Table 1 (the fleet runs, the transition study).
-    #[default]
-    Missions,
-    /// Steady level flight at held shaft angles over a speed sweep (Sec. 3.1).
-    Tilt,
-    /// The main mission flown again with one rotor (and its mirror) out, per rotor group.
-    Oei,
-    /// The Eq. 27 transition coefficients that minimise energy or maximise range, under limits.
-    OptimalTransition,
-}
-
-impl Study {
-    pub fn name(self) -> &'static str {
-        match self {
-            Study::Missions => "missions",
-            Study::Tilt => "tilt",
-            Study::Oei => "oei",
-            Study::OptimalTransition => "optimal_transition",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<Study> {
-        [Study::Missions, Study::Tilt, Study::Oei, Study::OptimalTransition].into_iter().find(|k| k.name() == s)
-    }
-}
-
-fn default_shafts() -> Vec<f64> {
-    vec![90.0, 60.0, 30.0, 0.0]
-}
-
-fn one() -> f64 {
-    1.0
-}
-
-fn default_max_speed() -> f64 {
-    120.0
-}
-
-/// The tilt study's sweep (Table 3).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TiltSpec {
-    #[serde(default = "default_shafts")]
-    pub shaft_deg: Vec<f64>,
-    #[serde(default = "one")]
-    pub speed_step_mps: f64,
-    #[serde(default = "default_max_speed")]
-    pub max_speed_mps: f64,
-}
-
-impl Default for TiltSpec {
-    fn default() -> Self {
-        TiltSpec { shaft_deg: default_shafts(), speed_step_mps: 1.0, max_speed_mps: default_max_speed() }
-    }
-}
-
 /// What a run writes besides the summaries.
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -134,54 +75,6 @@ pub struct OutputsSpec {
 impl Default for OutputsSpec {
     fn default() -> Self {
         OutputsSpec { traces: true, rotors: true, chunk_cases: default_chunk(), plots: false, oei: false }
-    }
-}
-
-/// What the optimal transition minimises.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Objective {
-    /// The main mission's transition energy (climb and vertical-landing descent).
-    #[default]
-    Energy,
-    /// The range with reserve: the main and the reserve transitions' energy together (the
-    /// reserve's transitions scale the same coefficients, Table 1), which Eq. 36 turns into range.
-    Range,
-}
-
-/// `[optimal]`: the optimal transition study's objective and limits.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct OptimalSpec {
-    pub objective: Objective,
-    /// Largest horizontal acceleration (either sign) at any step, g. Default 0.15: seated,
-    /// belted passengers; about twice Table 5's 0.084 g and what rail ride-comfort guidance puts
-    /// near the edge of comfortable.
-    pub max_longitudinal_g: f64,
-    /// Largest vertical acceleration, g. Default 0.1: what lifts are built to (a higher value is
-    /// felt as a lurch).
-    pub max_vertical_g: f64,
-    /// Largest pitch magnitude at any step of the optimised segments, deg (they fly level: it
-    /// binds only where a user's mission pitches). Default 15.
-    pub max_pitch_deg: f64,
-    /// Largest climb or sink rate, m/s. Default 7.62 (1,500 ft/min): Table 5's climb peaks at
-    /// 5.2 m/s; a faster sink near the ground at low speed is what the vortex-ring band punishes,
-    /// and passengers feel it in their ears.
-    pub max_vertical_speed_mps: f64,
-    /// Cost evaluations allowed per transition's search (checked between iterations).
-    pub max_evaluations: u64,
-}
-
-impl Default for OptimalSpec {
-    fn default() -> Self {
-        OptimalSpec {
-            objective: Objective::Energy,
-            max_longitudinal_g: 0.15,
-            max_vertical_g: 0.1,
-            max_pitch_deg: 15.0,
-            max_vertical_speed_mps: 7.62,
-            max_evaluations: 1500,
-        }
     }
 }
 
@@ -263,12 +156,6 @@ impl ReserveSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PipelineSpec {
-    #[serde(default)]
-    pub study: Study,
-    #[serde(default)]
-    pub tilt: TiltSpec,
-    #[serde(default)]
-    pub optimal: OptimalSpec,
     /// Folder of aircraft files, relative to the pipeline file.
     #[serde(default = "default_catalog")]
     pub catalog: String,
@@ -300,16 +187,21 @@ pub struct PipelineSpec {
     pub outputs: OutputsSpec,
 }
 
+/// Reads a pipeline file as a TOML table, with its text (hashed into the outputs' metadata).
+pub fn read(path: &Path) -> Result<(String, toml::Table), PipelineError> {
+    let file = crate::catalog::printable(&path.display().to_string());
+    let err = |reason: String| PipelineError { file: file.clone(), field: "-".into(), reason };
+    let text = crate::catalog::read_text(path, crate::catalog::MAX_FILE_BYTES).map_err(err)?;
+    let table: toml::Table = toml::from_str(&text).map_err(|e| err(crate::catalog::syntax_message(&text, &e)))?;
+    Ok((text, table))
+}
+
 impl PipelineSpec {
-    /// Parses a pipeline file's text; errors name the file and the field.
-    pub fn parse(path: &Path, text: &str) -> Result<Self, PipelineError> {
+    /// What a pipeline file's table says (the study's keys taken out: `study::load`); errors
+    /// name the file and the field.
+    pub fn from_table(path: &Path, table: toml::Table) -> Result<Self, PipelineError> {
         let file = path.display().to_string();
-        let de = toml::Deserializer::parse(text).map_err(|e| PipelineError {
-            file: file.clone(),
-            field: "-".into(),
-            reason: crate::catalog::syntax_message(text, &e),
-        })?;
-        serde_path_to_error::deserialize(de).map_err(|e| {
+        serde_path_to_error::deserialize(table).map_err(|e| {
             let field = e.path().to_string();
             let message = e.into_inner().message().to_string();
             let (field, reason) = crate::catalog::describe_serde(&field, &message);

@@ -1,16 +1,19 @@
 //! Runs: a pipeline file (`file`) resolved into the cases to evaluate (`Plan`), evaluated in
-//! parallel (rayon) chunk by chunk, each chunk handed on in case order. Knows no equation and
-//! writes nothing: a sink receives the chunks.
+//! parallel (rayon) chunk by chunk, each chunk handed on in case order. Knows no equation, no
+//! study and writes nothing: the study evaluates a case, a sink receives the chunks.
 
 pub mod budget;
 pub mod file;
 pub mod variants;
 
 use crate::catalog::{self, Aircraft, CatalogError};
-use crate::mission::evaluate::{design_incidence, evaluate, MissionResult, Settings};
-use crate::mission::plan::{Landing, Mission, MissionParams};
-use file::{LandingChoice, OptimalSpec, OutputsSpec, PipelineSpec, Study, TiltSpec};
+use crate::mission::evaluate::{PowerBasis, Settings};
+use crate::mission::plan::MissionParams;
+use crate::physics::atmosphere::Atmosphere;
+use crate::vocab::{Landing, Mission};
+use file::{LandingChoice, OutputsSpec, PipelineSpec};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -50,6 +53,70 @@ pub struct Case {
     pub combo: Option<(u32, u32)>,
 }
 
+/// The settings two runs must share to be compared, as their manifests record them: the power
+/// basis, the atmosphere and the steps the run flew. The tolerance only where it sized them: a
+/// run that keeps per-step rows flies every step at `dt_s` whatever its file says, so it is not
+/// mistaken for one whose steps were sized by accuracy.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSettings {
+    pub power_basis: PowerBasis,
+    pub atmosphere: Atmosphere,
+    pub dt_s: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_dt_s: Option<f64>,
+}
+
+impl std::fmt::Display for RunSettings {
+    /// `power_basis=..,atmosphere=..,dt_s=..[,tolerance=..,max_dt_s=..]`, as the outputs'
+    /// `evtol.settings` metadata gives them.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut s = format!("power_basis={:?},atmosphere={:?},dt_s={}", self.power_basis, self.atmosphere, self.dt_s);
+        if let (Some(t), Some(m)) = (self.tolerance, self.max_dt_s) {
+            s += &format!(",tolerance={t},max_dt_s={m}");
+        }
+        f.write_str(&s.to_lowercase())
+    }
+}
+
+impl RunSettings {
+    /// Reads the `key=value,...` text that manifests of earlier versions held.
+    pub fn from_text(text: &str) -> Result<Self, String> {
+        let mut s = RunSettings {
+            power_basis: PowerBasis::default(),
+            atmosphere: Atmosphere::default(),
+            dt_s: f64::NAN,
+            tolerance: None,
+            max_dt_s: None,
+        };
+        let number = |k: &str, v: &str| v.parse::<f64>().map_err(|_| format!("settings: {k}={v:?} is not a number"));
+        for kv in text.split(',') {
+            let (k, v) = kv.split_once('=').ok_or_else(|| format!("settings: {kv:?} is not key=value"))?;
+            match k {
+                "power_basis" => {
+                    s.power_basis = PowerBasis::ALL
+                        .into_iter()
+                        .find(|b| b.name() == v)
+                        .ok_or_else(|| format!("settings: unknown power basis {v:?}"))?
+                }
+                "atmosphere" => {
+                    s.atmosphere = [Atmosphere::PaperConstant, Atmosphere::Isa]
+                        .into_iter()
+                        .find(|a| format!("{a:?}").to_lowercase() == v)
+                        .ok_or_else(|| format!("settings: unknown atmosphere {v:?}"))?
+                }
+                "dt_s" => s.dt_s = number(k, v)?,
+                "tolerance" => s.tolerance = Some(number(k, v)?),
+                "max_dt_s" => s.max_dt_s = Some(number(k, v)?),
+                _ => return Err(format!("settings: unknown key {k:?}")),
+            }
+        }
+        Ok(s)
+    }
+}
+
 /// Cases per chunk, at least, of a run without per-step rows (`Plan::chunk_size`).
 pub const SUMMARY_CHUNK_CASES: usize = 256;
 
@@ -68,9 +135,6 @@ pub struct Plan {
     pub landing: LandingChoice,
     pub landing_overrides: Vec<(String, LandingChoice)>,
     pub outputs: OutputsSpec,
-    pub study: Study,
-    pub tilt: TiltSpec,
-    pub optimal: OptimalSpec,
     pub cases: Vec<Case>,
     /// Per aircraft, its overrides (globs first, then its exact id).
     pub overrides: Vec<Vec<(variants::Name, Param)>>,
@@ -82,23 +146,6 @@ pub struct Plan {
     pub param_text: Vec<bool>,
     /// The reserve preset's description, when `[reserve] preset` names one.
     pub reserve_label: Option<String>,
-}
-
-/// What became of one case.
-#[derive(Debug, Clone)]
-pub enum Outcome {
-    Flown { aircraft: Box<Aircraft>, results: Vec<MissionResult> },
-    Invalid { error: String },
-}
-
-/// A case and its outcome, with the values of every parameter column.
-#[derive(Debug, Clone)]
-pub struct CaseResult {
-    pub case: Case,
-    pub aircraft_id: String,
-    /// One per `Plan::param_paths`: the value used (None where the baseline is not one number).
-    pub param_values: Vec<Option<Param>>,
-    pub outcome: Outcome,
 }
 
 fn hex(bytes: &[u8]) -> String {
@@ -118,19 +165,13 @@ fn matches(pattern: &str, id: &str) -> bool {
 }
 
 impl Plan {
-    /// Reads and checks a pipeline file and the aircraft files it names, within the default
-    /// memory limit (`budget::default_limit`).
-    pub fn load(path: &Path) -> Result<Plan, PipelineError> {
-        Self::load_within(path, budget::default_limit())
-    }
-
-    /// Reads and checks a pipeline file, refusing one whose cases alone would take more than
-    /// `memory` bytes (checked before they are made).
-    pub fn load_within(path: &Path, memory: u64) -> Result<Plan, PipelineError> {
+    /// Builds the plan of a pipeline file's table (`file::read`, with the study's keys taken
+    /// out: `study::load`) and the aircraft files it names, refusing one whose cases alone
+    /// would take more than `memory` bytes (checked before they are made).
+    pub fn from_table(path: &Path, text: &str, table: toml::Table, memory: u64) -> Result<Plan, PipelineError> {
         let file = catalog::printable(&path.display().to_string());
         let err = |field: &str, reason: String| PipelineError { file: file.clone(), field: field.into(), reason };
-        let text = catalog::read_text(path, catalog::MAX_FILE_BYTES).map_err(|e| err("-", e))?;
-        let mut spec = PipelineSpec::parse(path, &text)?;
+        let mut spec = PipelineSpec::from_table(path, table)?;
         let (rule, reserve_label) =
             spec.reserve.apply(spec.mission.reserve_rule).map_err(|r| err("reserve.preset", r))?;
         spec.mission.reserve_rule = rule;
@@ -140,34 +181,6 @@ impl Plan {
             None => format!("mission.{f}"),
         };
         spec.mission.validate().map_err(|(f, r)| err(&field(&f), r))?;
-        let o = &spec.optimal;
-        for (field, v, hi) in [
-            ("optimal.max_longitudinal_g", o.max_longitudinal_g, 2.0),
-            ("optimal.max_vertical_g", o.max_vertical_g, 2.0),
-            ("optimal.max_pitch_deg", o.max_pitch_deg, 90.0),
-            ("optimal.max_vertical_speed_mps", o.max_vertical_speed_mps, 100.0),
-        ] {
-            if !(v.is_finite() && v > 0.0 && v <= hi) {
-                return Err(err(field, format!("must be within (0, {hi}], got {v}")));
-            }
-        }
-        if !(20..=100_000).contains(&o.max_evaluations) {
-            return Err(err(
-                "optimal.max_evaluations",
-                format!("must be within [20, 100000], got {}", o.max_evaluations),
-            ));
-        }
-        let t = &spec.tilt;
-        if t.shaft_deg.is_empty() || t.shaft_deg.iter().any(|a| !a.is_finite() || a.abs() > 180.0) {
-            return Err(err("tilt.shaft_deg", "needs finite angles within +/-180 deg".into()));
-        }
-        if !(t.speed_step_mps.is_finite()
-            && t.speed_step_mps > 0.0
-            && t.max_speed_mps.is_finite()
-            && t.max_speed_mps >= 0.0)
-        {
-            return Err(err("tilt.speed_step_mps", "needs a positive step and a non-negative max_speed_mps".into()));
-        }
         if spec.outputs.chunk_cases == 0 {
             return Err(err("outputs.chunk_cases", "must be at least 1".into()));
         }
@@ -205,9 +218,6 @@ impl Plan {
             landing: spec.landing,
             landing_overrides: spec.landing_overrides.clone().into_iter().collect(),
             outputs: spec.outputs,
-            study: spec.study,
-            tilt: spec.tilt.clone(),
-            optimal: spec.optimal.clone(),
             cases: Vec::new(),
             overrides: Vec::new(),
             blocks: Vec::new(),
@@ -394,7 +404,8 @@ impl Plan {
         }
     }
 
-    /// The aircraft and mission parameters of a case, or why they are not valid.
+    /// The aircraft and mission parameters of a case, or why they are not valid (the wing's
+    /// level-cruise incidence is the study's to solve: `study::resolved`).
     pub fn resolve(&self, case: &Case) -> Result<(Aircraft, MissionParams), String> {
         let entry = &self.aircraft[case.aircraft];
         let mut table = entry.table.clone().map_err(|e| e.to_string())?;
@@ -407,17 +418,7 @@ impl Plan {
                 variants::set_aircraft(&mut table, p, v).map_err(|r| format!("{}: {p}: {r}", entry.path.display()))?;
             }
         }
-        let mut aircraft = catalog::from_table(&entry.path, table).map_err(|e| e.to_string())?;
-        // The design rule: the incidence at which the main cruise trims at zero pitch, where the
-        // thrust is horizontal and the wing carries the whole weight; solved here to be reported.
-        if !crate::mission::evaluate::design_incidence(&mut aircraft, &params, self.settings.atmosphere) {
-            return Err(format!(
-                "{}: wing.incidence_deg = \"level_cruise\": no angle below stall lifts {} kg at {} m/s",
-                entry.path.display(),
-                aircraft.mass,
-                params.cruise_speed_mps
-            ));
-        }
+        let aircraft = catalog::from_table(&entry.path, table).map_err(|e| e.to_string())?;
         Ok((aircraft, params))
     }
 
@@ -437,40 +438,6 @@ impl Plan {
                 }
             })
             .collect()
-    }
-
-    /// Flies one case: every landing it takes, main and reserve.
-    pub fn evaluate_case(&self, case: &Case) -> CaseResult {
-        let outcome = match self.resolve(case) {
-            Err(error) => Outcome::Invalid { error },
-            Ok((aircraft, params)) => {
-                let results = self
-                    .landings_for(&aircraft)
-                    .par_iter()
-                    .map(|&landing| {
-                        let (mut main, reserve) = evaluate(&aircraft, &params, landing, self.settings);
-                        if self.outputs.oei {
-                            let mut designed = aircraft.clone();
-                            design_incidence(&mut designed, &params, self.settings.atmosphere);
-                            let rows = crate::mission::oei::assess(&designed, &params, landing, self.settings);
-                            main.oei_ok = Some(crate::mission::oei::survivable(&rows));
-                        }
-                        (main, reserve)
-                    })
-                    .collect::<Vec<_>>()
-                    .into_iter()
-                    .flat_map(|(m, r)| [m, r])
-                    .filter(|r| self.missions.contains(&r.mission))
-                    .collect();
-                Outcome::Flown { aircraft: Box::new(aircraft), results }
-            }
-        };
-        CaseResult {
-            case: case.clone(),
-            aircraft_id: self.aircraft[case.aircraft].id.clone(),
-            param_values: self.param_values(case),
-            outcome,
-        }
     }
 
     /// The cases of shard `k` of `n` (1-based): every n-th case, starting at the k-th.
@@ -518,6 +485,19 @@ impl Plan {
                 Some(c) => pending = Some(c),
                 None => return Ok(()),
             }
+        }
+    }
+
+    /// The settings its manifests record (`RunSettings`).
+    pub fn run_settings(&self) -> RunSettings {
+        let p = &self.params;
+        let by_tolerance = self.settings.steps_by_tolerance(p);
+        RunSettings {
+            power_basis: self.settings.basis,
+            atmosphere: self.settings.atmosphere,
+            dt_s: p.dt_s,
+            tolerance: by_tolerance.then_some(p.tolerance),
+            max_dt_s: by_tolerance.then_some(p.max_dt_s),
         }
     }
 

@@ -1,26 +1,45 @@
-//! Studies: what a pipeline computes over its cases. Each study is a module with its cases'
-//! evaluation and its tables, behind `Study`; `batch::run` drives every study the same way
-//! (cases in chunks, in parallel, parts written while the next chunk runs, shards, a manifest,
-//! the staged swap), and `consolidate` turns a finished folder into the study's tables. Data
-//! flows one way: pipeline -> study -> outputs.
+//! Studies: what a pipeline computes over its cases. A study is one file here, behind `Study`:
+//! its name in the pipeline file, its own settings table, the part kinds and tables it writes,
+//! its checks, evaluation, tables and consolidation. `each` is the one list of them; the driver
+//! (`batch`), the pipeline and the outputs name none. Data flows one way: pipeline -> study ->
+//! outputs.
 
 pub mod mission;
 pub mod oei;
 pub mod optimal;
 pub mod tilt;
 
-use crate::output::columns::Columns;
-use crate::pipeline::file::Study as Kind;
-use crate::pipeline::{Case, CaseResult, Plan};
+use crate::catalog::Aircraft;
+use crate::mission::evaluate::design_incidence;
+use crate::mission::plan::MissionParams;
+use crate::output::present::Flown;
+use crate::output::write::columns::Columns;
+use crate::output::write::place::Layout;
+use crate::pipeline::{Case, PipelineError, Plan};
 use std::path::Path;
 
 /// One kind of study.
-pub trait Study: Sync {
+pub trait Study: Sync + Sized {
+    /// `study = "..."` in the pipeline file, and the manifest's `study`.
+    const NAME: &'static str;
+    /// The pipeline file's table of this study's own settings (`[tilt]`), if it has one.
+    const SETTINGS: Option<&'static str> = None;
+    /// The part kinds it writes (`<kind>/aircraft=<id>/part-*.parquet`).
+    const KINDS: &'static [&'static str];
+    /// What its consolidation writes at the top of the output folder.
+    const TABLES: &'static [&'static str];
+
     /// What one case gives.
     type Outcome: Send + Sync + Clone;
 
-    /// The name written in the manifest (`study` of the pipeline file).
-    fn kind(&self) -> Kind;
+    /// The study with its settings, from its table of the pipeline file (None where the file
+    /// has none): (field within the table, reason) where a value is refused.
+    fn load(settings: Option<toml::Value>) -> Result<Self, (String, String)>;
+
+    /// Whether its cases fly Table 1's missions (the memory estimate counts their steps).
+    fn flies_missions(&self) -> bool {
+        true
+    }
 
     /// Refuses a run before anything is computed (`cases` of it in this process).
     fn check(&self, _plan: &Plan, _cases: usize) -> Result<(), String> {
@@ -50,10 +69,188 @@ pub trait Study: Sync {
         Ok(None)
     }
 
-    /// A chunk's mission results, for a recording (studies that fly whole missions).
-    fn recordable<'a>(&self, _chunk: &'a [Self::Outcome]) -> Option<&'a [CaseResult]> {
+    /// A chunk's flown missions, for a recording (None: the study flies none to record).
+    fn flown<'a>(&self, _chunk: &'a [Self::Outcome]) -> Option<Vec<Flown<'a>>> {
         None
     }
+
+    /// Consolidates a finished run's folder (every shard's parts) into the study's tables, and
+    /// returns a table for the terminal.
+    fn consolidate(dir: &Path) -> Result<String, String>;
+}
+
+/// Something done with each study type (`each`).
+pub trait Visitor {
+    fn visit<S: Study>(&mut self);
+}
+
+/// Every study: adding one is its file and a line here.
+pub fn each(v: &mut impl Visitor) {
+    v.visit::<mission::Missions>();
+    v.visit::<tilt::Tilt>();
+    v.visit::<oei::Oei>();
+    v.visit::<optimal::Optimal>();
+}
+
+/// The studies' names, in `each`'s order.
+pub fn names() -> Vec<&'static str> {
+    struct Names(Vec<&'static str>);
+    impl Visitor for Names {
+        fn visit<S: Study>(&mut self) {
+            self.0.push(S::NAME);
+        }
+    }
+    let mut n = Names(Vec::new());
+    each(&mut n);
+    n.0
+}
+
+/// What any study may write at the top of an output folder.
+pub fn layout() -> Layout {
+    struct Of(Layout);
+    impl Visitor for Of {
+        fn visit<S: Study>(&mut self) {
+            for (list, names) in [(&mut self.0.kinds, S::KINDS), (&mut self.0.tables, S::TABLES)] {
+                for n in names {
+                    if !list.contains(n) {
+                        list.push(n);
+                    }
+                }
+            }
+        }
+    }
+    let mut l = Of(Layout::default());
+    each(&mut l);
+    l.0
+}
+
+/// The study a pipeline file names, with its settings table as written (checked by `load`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Choice {
+    pub name: &'static str,
+    settings: Option<toml::Value>,
+}
+
+impl Choice {
+    /// The study `S` with the settings of this choice.
+    pub fn load<S: Study>(&self) -> Result<S, String> {
+        S::load(self.settings.clone()).map_err(|(f, r)| format!("{f}: {r}"))
+    }
+
+    /// Whether the chosen study flies Table 1's missions.
+    pub fn flies_missions(&self) -> bool {
+        struct Flies<'a>(&'a Choice, bool);
+        impl Visitor for Flies<'_> {
+            fn visit<S: Study>(&mut self) {
+                if S::NAME == self.0.name {
+                    self.1 = self.0.load::<S>().is_ok_and(|s| s.flies_missions());
+                }
+            }
+        }
+        let mut f = Flies(self, true);
+        each(&mut f);
+        f.1
+    }
+
+    /// Takes the study's keys out of a pipeline file's table: `study` and every study's settings
+    /// table. The chosen study's settings are checked; another study's table is refused.
+    fn take(table: &mut toml::Table) -> Result<Choice, (String, String)> {
+        let name = match table.remove("study") {
+            None => mission::Missions::NAME.to_string(),
+            Some(toml::Value::String(s)) => s,
+            Some(v) => return Err(("study".into(), format!("must be a study's name, got {v}"))),
+        };
+        struct Take<'a> {
+            table: &'a mut toml::Table,
+            name: &'a str,
+            found: Option<Result<Choice, (String, String)>>,
+            foreign: Option<(&'static str, &'static str)>,
+        }
+        impl Visitor for Take<'_> {
+            fn visit<S: Study>(&mut self) {
+                let settings = S::SETTINGS.and_then(|key| self.table.remove(key));
+                if S::NAME == self.name {
+                    let checked = S::load(settings.clone()).map(|_| Choice { name: S::NAME, settings });
+                    let key = S::SETTINGS.unwrap_or("study");
+                    let field =
+                        |f: String| if f.is_empty() || f == "-" { key.to_string() } else { format!("{key}.{f}") };
+                    self.found = Some(checked.map_err(|(f, r)| (field(f), r)));
+                } else if let (Some(key), Some(_)) = (S::SETTINGS, settings) {
+                    self.foreign.get_or_insert((key, S::NAME));
+                }
+            }
+        }
+        let mut t = Take { table, name: &name, found: None, foreign: None };
+        each(&mut t);
+        let Some(found) = t.found else {
+            return Err(("study".into(), format!("{name:?}: not a study; one of {}", names().join(", "))));
+        };
+        let choice = found?;
+        if let Some((key, owner)) = t.foreign {
+            return Err((key.into(), format!("the settings of study = {owner:?}; this pipeline's study is {name:?}")));
+        }
+        Ok(choice)
+    }
+}
+
+/// Reads and checks a pipeline file, the aircraft files it names and the study it chooses,
+/// within the default memory limit (`pipeline::budget::default_limit`).
+pub fn load(path: &Path) -> Result<(Plan, Choice), PipelineError> {
+    load_within(path, crate::pipeline::budget::default_limit())
+}
+
+/// `load`, refusing a file whose cases alone would take more than `memory` bytes.
+pub fn load_within(path: &Path, memory: u64) -> Result<(Plan, Choice), PipelineError> {
+    let (text, mut table) = crate::pipeline::file::read(path)?;
+    let choice = Choice::take(&mut table).map_err(|(field, reason)| PipelineError {
+        file: crate::catalog::printable(&path.display().to_string()),
+        field,
+        reason,
+    })?;
+    let plan = Plan::from_table(path, &text, table, memory)?;
+    Ok((plan, choice))
+}
+
+/// Consolidates a finished run's folder with the study that wrote it (its manifests' `study`).
+pub fn consolidate(dir: &Path, name: &str) -> Result<String, String> {
+    struct Run<'a>(&'a Path, &'a str, Option<Result<String, String>>);
+    impl Visitor for Run<'_> {
+        fn visit<S: Study>(&mut self) {
+            if S::NAME == self.1 {
+                self.2 = Some(S::consolidate(self.0));
+            }
+        }
+    }
+    let mut r = Run(dir, name, None);
+    each(&mut r);
+    r.2.unwrap_or_else(|| Err(format!("{}: the manifests name an unknown study {name:?}", dir.display())))
+}
+
+/// A study's settings table read into `T` (its defaults where the file has none): (field
+/// within the table, reason) for a value serde refuses.
+pub fn settings<T: serde::de::DeserializeOwned + Default>(value: Option<toml::Value>) -> Result<T, (String, String)> {
+    let Some(value) = value else { return Ok(T::default()) };
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let field = e.path().to_string();
+        let message = e.into_inner().message().to_string();
+        crate::catalog::describe_serde(&field, &message)
+    })
+}
+
+/// A case's aircraft and mission parameters (`Plan::resolve`), with the wing's level-cruise
+/// incidence solved where its file asks for one (the design rule: the incidence at which the
+/// main cruise trims at zero pitch, thrust horizontal and the wing carrying the whole weight).
+pub fn resolved(plan: &Plan, case: &Case) -> Result<(Aircraft, MissionParams), String> {
+    let (mut aircraft, params) = plan.resolve(case)?;
+    if !design_incidence(&mut aircraft, &params, plan.settings.atmosphere) {
+        return Err(format!(
+            "{}: wing.incidence_deg = \"level_cruise\": no angle below stall lifts {} kg at {} m/s",
+            plan.aircraft[case.aircraft].path.display(),
+            aircraft.mass,
+            params.cruise_speed_mps
+        ));
+    }
+    Ok((aircraft, params))
 }
 
 /// One case's outcome in a study that builds its case itself: the case's keys, and its result
@@ -79,16 +276,5 @@ impl<T> CaseOutcome<T> {
     /// (aircraft id, case id), as `Study::ids` gives them.
     pub fn ids(&self) -> (&str, &str) {
         (&self.aircraft_id, &self.case_id)
-    }
-}
-
-/// Consolidates a finished run's folder (every shard's parts) into the tables of the study that
-/// wrote it, and returns a table for the terminal.
-pub fn consolidate(dir: &Path, kind: Kind) -> Result<String, String> {
-    match kind {
-        Kind::Missions => mission::consolidate(dir),
-        Kind::Tilt => tilt::consolidate(dir),
-        Kind::Oei => oei::consolidate(dir),
-        Kind::OptimalTransition => optimal::consolidate(dir),
     }
 }

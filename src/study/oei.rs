@@ -13,12 +13,10 @@
 //! one is on the centre line and loses only itself.
 
 use super::{CaseOutcome, Study};
-use crate::mission::evaluate::design_incidence;
 pub use crate::mission::oei::{assess, rotors_lost, survivable, without, Row};
-use crate::mission::plan::SegmentKind;
-use crate::output::columns::Columns;
-use crate::pipeline::file::Study as Kind;
+use crate::output::write::columns::Columns;
 use crate::pipeline::{Case, Plan};
+use crate::vocab::SegmentKind;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -28,15 +26,17 @@ pub type Assessment = CaseOutcome<Vec<Row>>;
 pub struct Oei;
 
 impl Study for Oei {
+    const NAME: &'static str = "oei";
+    const KINDS: &'static [&'static str] = &["oei"];
+    const TABLES: &'static [&'static str] = &["oei.parquet", "oei_fleet.parquet"];
     type Outcome = Assessment;
 
-    fn kind(&self) -> Kind {
-        Kind::Oei
+    fn load(_settings: Option<toml::Value>) -> Result<Self, (String, String)> {
+        Ok(Oei)
     }
 
     fn evaluate(&self, plan: &Plan, case: &Case) -> Assessment {
-        let rows = plan.resolve(case).map(|(mut aircraft, params)| {
-            design_incidence(&mut aircraft, &params, plan.settings.atmosphere);
+        let rows = super::resolved(plan, case).map(|(aircraft, params)| {
             plan.landings_for(&aircraft).iter().flat_map(|&l| assess(&aircraft, &params, l, plan.settings)).collect()
         });
         Assessment::of(plan, case, rows)
@@ -81,17 +81,21 @@ impl Study for Oei {
             );
         vec![("oei", c)]
     }
+
+    fn consolidate(dir: &Path) -> Result<String, String> {
+        consolidate(dir)
+    }
 }
 
 /// `oei.parquet` and `oei_fleet.parquet` (a row per aircraft x case x landing: `oei_ok` when
 /// every failure in every phase can be survived, and the phases that cannot), and that table.
 pub fn consolidate(dir: &Path) -> Result<String, String> {
-    let manifests = crate::output::aggregate::verified(dir)?;
+    let manifests = crate::output::present::aggregate::verified(dir)?;
     let by = ["case_index", "landing", "segment_index"];
-    let Some(df) = crate::output::aggregate::consolidate_kind(dir, &manifests, "oei", &by)? else {
+    let Some(df) = crate::output::present::aggregate::consolidate_kind(dir, &manifests, "oei", &by)? else {
         return Ok("one rotor out: no case could be built\n".into());
     };
-    use crate::output::aggregate::{floats, texts};
+    use crate::output::present::aggregate::{floats, texts};
     // The terminal table: per aircraft, case and landing, each phase's verdict.
     let text = |name: &str| texts(&df, name, "oei");
     let (aircraft, case, landing, segment, group) =

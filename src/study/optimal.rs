@@ -15,18 +15,90 @@
 
 use super::{CaseOutcome, Study};
 use crate::catalog::Aircraft;
-use crate::mission::evaluate::{design_incidence, evaluate, Settings};
-use crate::mission::fly::{flag, fly_segment, SegmentResult};
-use crate::mission::plan::{Coefficients, Landing, Mission, MissionParams, SegmentKind};
-use crate::output::columns::Columns;
+use crate::mission::evaluate::{evaluate, Settings};
+use crate::mission::fly::{flag, fly_segment, Keep, SegmentResult, Stepping};
+use crate::mission::plan::{Coefficients, MissionParams};
+use crate::output::write::columns::Columns;
 use crate::physics::G;
-use crate::pipeline::file::{Objective, OptimalSpec, Study as Kind};
 use crate::pipeline::{Case, Plan};
+use crate::vocab::{Landing, Mission, SegmentKind};
 use argmin::core::{CostFunction, Executor};
 use argmin::solver::neldermead::NelderMead;
+use serde::Deserialize;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
+
+/// What the optimal transition minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// The main mission's transition energy (climb and vertical-landing descent).
+    #[default]
+    Energy,
+    /// The range with reserve: the main and the reserve transitions' energy together (the
+    /// reserve's transitions scale the same coefficients, Table 1), which Eq. 36 turns into range.
+    Range,
+}
+
+/// `[optimal]`: the optimal transition study's objective and limits.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptimalSpec {
+    pub objective: Objective,
+    /// Largest horizontal acceleration (either sign) at any step, g. Default 0.15: seated,
+    /// belted passengers; about twice Table 5's 0.084 g and what rail ride-comfort guidance puts
+    /// near the edge of comfortable.
+    pub max_longitudinal_g: f64,
+    /// Largest vertical acceleration, g. Default 0.1: what lifts are built to (a higher value is
+    /// felt as a lurch).
+    pub max_vertical_g: f64,
+    /// Largest pitch magnitude at any step of the optimised segments, deg (they fly level: it
+    /// binds only where a user's mission pitches). Default 15.
+    pub max_pitch_deg: f64,
+    /// Largest climb or sink rate, m/s. Default 7.62 (1,500 ft/min): Table 5's climb peaks at
+    /// 5.2 m/s; a faster sink near the ground at low speed is what the vortex-ring band punishes,
+    /// and passengers feel it in their ears.
+    pub max_vertical_speed_mps: f64,
+    /// Cost evaluations allowed per transition's search (checked between iterations).
+    pub max_evaluations: u64,
+}
+
+impl Default for OptimalSpec {
+    fn default() -> Self {
+        OptimalSpec {
+            objective: Objective::Energy,
+            max_longitudinal_g: 0.15,
+            max_vertical_g: 0.1,
+            max_pitch_deg: 15.0,
+            max_vertical_speed_mps: 7.62,
+            max_evaluations: 1500,
+        }
+    }
+}
+
+impl OptimalSpec {
+    /// Refuses limits a search cannot mean: (field, reason).
+    fn check(&self) -> Result<(), (String, String)> {
+        for (field, v, hi) in [
+            ("max_longitudinal_g", self.max_longitudinal_g, 2.0),
+            ("max_vertical_g", self.max_vertical_g, 2.0),
+            ("max_pitch_deg", self.max_pitch_deg, 90.0),
+            ("max_vertical_speed_mps", self.max_vertical_speed_mps, 100.0),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= hi) {
+                return Err((field.into(), format!("must be within (0, {hi}], got {v}")));
+            }
+        }
+        if !(20..=100_000).contains(&self.max_evaluations) {
+            return Err((
+                "max_evaluations".into(),
+                format!("must be within [20, 100000], got {}", self.max_evaluations),
+            ));
+        }
+        Ok(())
+    }
+}
 
 /// Limits every step of an optimised segment keeps, SI.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,7 +208,7 @@ pub fn fly_candidate(
     for &m in missions {
         let plan = params.plan(m, Landing::Vertical);
         let Some(seg) = plan.iter().find(|s| s.kind == which.kind()) else { continue };
-        let r = fly_segment(aircraft, seg, settings.atmosphere, params.dt_s, true);
+        let r = fly_segment(aircraft, seg, settings.atmosphere, Stepping::Fixed(params.dt_s), Keep::Everything);
         energy += r.energy / eta;
         // Comfort binds the main mission; the reserve (an emergency) need only trim within its
         // rotors' limits: its transitions are Table 1's shorter ones on the same coefficients,
@@ -300,25 +372,33 @@ fn trace(aircraft: &Aircraft, params: &MissionParams, which: Transition, setting
     let eta = settings.basis.efficiency(aircraft);
     let plan = params.plan(Mission::Main, Landing::Vertical);
     let Some(seg) = plan.iter().find(|s| s.kind == which.kind()) else { return Vec::new() };
-    let r = fly_segment(aircraft, seg, settings.atmosphere, params.dt_s, true);
+    let r = fly_segment(aircraft, seg, settings.atmosphere, Stepping::Fixed(params.dt_s), Keep::Everything);
     let t = &r.trace;
     (0..t.len()).map(|i| [t.t[i], t.h[i], t.vx[i], t.power[i] / eta]).collect()
 }
 
-pub struct Optimal;
+/// The study, with its `[optimal]` objective and limits.
+pub struct Optimal {
+    pub spec: OptimalSpec,
+}
 
 impl Study for Optimal {
+    const NAME: &'static str = "optimal_transition";
+    const SETTINGS: Option<&'static str> = Some("optimal");
+    const KINDS: &'static [&'static str] = &["optimal"];
+    const TABLES: &'static [&'static str] = &["optimal.parquet", "plots"];
     type Outcome = Optimum;
 
-    fn kind(&self) -> Kind {
-        Kind::OptimalTransition
+    fn load(settings: Option<toml::Value>) -> Result<Self, (String, String)> {
+        let spec: OptimalSpec = super::settings(settings)?;
+        spec.check()?;
+        Ok(Optimal { spec })
     }
 
     fn evaluate(&self, plan: &Plan, case: &Case) -> Optimum {
-        let spec = &plan.optimal;
-        let result = plan.resolve(case).map(|(mut aircraft, params)| {
+        let spec = &self.spec;
+        let result = super::resolved(plan, case).map(|(aircraft, params)| {
             let settings = Settings { keep_traces: false, ..plan.settings };
-            design_incidence(&mut aircraft, &params, settings.atmosphere);
             let (climb, descent) = rayon::join(
                 || search(&aircraft, &params, Transition::Climb, spec.objective, settings, spec),
                 || search(&aircraft, &params, Transition::Descent, spec.objective, settings, spec),
@@ -357,13 +437,13 @@ impl Study for Optimal {
         }
     }
 
-    fn tables(&self, plan: &Plan, outcomes: &[&Optimum]) -> Vec<(&'static str, Columns)> {
+    fn tables(&self, _plan: &Plan, outcomes: &[&Optimum]) -> Vec<(&'static str, Columns)> {
         let rows: Vec<(&Optimum, &OptimumFlown)> =
             outcomes.iter().filter_map(|o| o.result.as_ref().ok().map(|f| (*o, f))).collect();
         let mut c = Columns::new();
         c.text("case", rows.iter().map(|r| Some(r.0.case_id.as_str())))
             .uint("case_index", rows.iter().map(|r| Some(r.0.case_index as u32)))
-            .text("objective", rows.iter().map(|_| Some(objective_name(plan.optimal.objective))));
+            .text("objective", rows.iter().map(|_| Some(objective_name(self.spec.objective))));
         for (name, get) in [
             ("climb", (|f: &OptimumFlown| &f.climb) as fn(&OptimumFlown) -> &Found),
             ("descent", |f: &OptimumFlown| &f.descent),
@@ -403,6 +483,10 @@ impl Study for Optimal {
         }
         Ok(None)
     }
+
+    fn consolidate(dir: &Path) -> Result<String, String> {
+        consolidate(dir)
+    }
 }
 
 fn objective_name(o: Objective) -> &'static str {
@@ -414,7 +498,7 @@ fn objective_name(o: Objective) -> &'static str {
 
 /// The optimal and Table 5's transitions side by side: altitude, speed and drawn power in time.
 fn figures(dir: &Path, id: &str, f: &OptimumFlown) -> Result<(), String> {
-    use crate::output::plots::{figure, Panel, Series};
+    use crate::output::present::plots::{figure, Panel, Series};
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut panels = Vec::new();
     for (which, paper, best) in &f.traces {
@@ -437,12 +521,13 @@ fn figures(dir: &Path, id: &str, f: &OptimumFlown) -> Result<(), String> {
 
 /// `optimal.parquet` from a finished folder, and a table of the savings.
 pub fn consolidate(dir: &Path) -> Result<String, String> {
-    let manifests = crate::output::aggregate::verified(dir)?;
-    let Some(df) = crate::output::aggregate::consolidate_kind(dir, &manifests, "optimal", &["case_index"])? else {
+    let manifests = crate::output::present::aggregate::verified(dir)?;
+    let Some(df) = crate::output::present::aggregate::consolidate_kind(dir, &manifests, "optimal", &["case_index"])?
+    else {
         return Ok("optimal transition: no case could be built\n".into());
     };
-    let num = |name: &str| crate::output::aggregate::floats(&df, name, "optimal");
-    let text = |name: &str| crate::output::aggregate::texts(&df, name, "optimal");
+    let num = |name: &str| crate::output::present::aggregate::floats(&df, name, "optimal");
+    let text = |name: &str| crate::output::present::aggregate::texts(&df, name, "optimal");
     let (aircraft, case, objective) = (text("aircraft")?, text("case")?, text("objective")?);
     let (paper, best, saving) = (num("paper_noncruise_energy_kwh")?, num("noncruise_energy_kwh")?, num("saving_kwh")?);
     let (r0, r1) = (num("paper_range_with_reserve_km")?, num("range_with_reserve_km")?);

@@ -5,28 +5,89 @@
 
 use super::{CaseOutcome, Study};
 use crate::mission::tilt::{tilt_sweep, TiltPoint};
-use crate::output::columns::Columns;
-use crate::pipeline::file::Study as Kind;
+use crate::output::write::columns::Columns;
 use crate::pipeline::{Case, Plan};
+use serde::Deserialize;
 use std::fmt::Write as _;
 use std::path::Path;
+
+fn default_shafts() -> Vec<f64> {
+    vec![90.0, 60.0, 30.0, 0.0]
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn default_max_speed() -> f64 {
+    120.0
+}
+
+/// `[tilt]`: the study's sweep (Table 3).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TiltSpec {
+    #[serde(default = "default_shafts")]
+    pub shaft_deg: Vec<f64>,
+    #[serde(default = "one")]
+    pub speed_step_mps: f64,
+    #[serde(default = "default_max_speed")]
+    pub max_speed_mps: f64,
+}
+
+impl Default for TiltSpec {
+    fn default() -> Self {
+        TiltSpec { shaft_deg: default_shafts(), speed_step_mps: 1.0, max_speed_mps: default_max_speed() }
+    }
+}
+
+impl TiltSpec {
+    /// Refuses angles and speeds the sweep cannot mean: (field, reason).
+    fn check(&self) -> Result<(), (String, String)> {
+        if self.shaft_deg.is_empty() || self.shaft_deg.iter().any(|a| !a.is_finite() || a.abs() > 180.0) {
+            return Err(("shaft_deg".into(), "needs finite angles within +/-180 deg".into()));
+        }
+        if !(self.speed_step_mps.is_finite()
+            && self.speed_step_mps > 0.0
+            && self.max_speed_mps.is_finite()
+            && self.max_speed_mps >= 0.0)
+        {
+            return Err(("speed_step_mps".into(), "needs a positive step and a non-negative max_speed_mps".into()));
+        }
+        Ok(())
+    }
+}
 
 /// One case's sweep: its points, or why the case could not be built.
 pub type Sweep = CaseOutcome<Vec<TiltPoint>>;
 
-pub struct Tilt;
+/// The study, with its `[tilt]` sweep.
+pub struct Tilt {
+    pub spec: TiltSpec,
+}
 
 impl Study for Tilt {
+    const NAME: &'static str = "tilt";
+    const SETTINGS: Option<&'static str> = Some("tilt");
+    const KINDS: &'static [&'static str] = &["tilt"];
+    const TABLES: &'static [&'static str] = &["tilt.parquet", "plots"];
     type Outcome = Sweep;
 
-    fn kind(&self) -> Kind {
-        Kind::Tilt
+    fn load(settings: Option<toml::Value>) -> Result<Self, (String, String)> {
+        let spec: TiltSpec = super::settings(settings)?;
+        spec.check()?;
+        Ok(Tilt { spec })
+    }
+
+    /// A row per shaft angle and speed: no mission flown.
+    fn flies_missions(&self) -> bool {
+        false
     }
 
     fn evaluate(&self, plan: &Plan, case: &Case) -> Sweep {
-        let t = &plan.tilt;
+        let t = &self.spec;
         let shafts: Vec<f64> = t.shaft_deg.iter().map(|d| d.to_radians()).collect();
-        let points = plan.resolve(case).map(|(aircraft, params)| {
+        let points = super::resolved(plan, case).map(|(aircraft, params)| {
             tilt_sweep(
                 &aircraft,
                 plan.settings.atmosphere,
@@ -75,20 +136,21 @@ impl Study for Tilt {
             return Ok(None);
         };
         if plan.outputs.plots {
-            crate::output::figures::tilt_figures(&dir.join("plots"), points)?;
+            crate::output::present::figures::tilt_figures(&dir.join("plots"), points)?;
         }
         Ok(Some(table(&first.case_id, points)))
     }
+
+    /// `tilt.parquet` from a finished folder, and a line saying what it holds.
+    fn consolidate(dir: &Path) -> Result<String, String> {
+        use crate::output::present::aggregate;
+        let manifests = aggregate::verified(dir)?;
+        let rows = aggregate::consolidate_kind(dir, &manifests, "tilt", &["case_index"])?.map_or(0, |df| df.height());
+        let cases: usize = manifests.iter().map(|m| m.cases).sum();
+        Ok(format!("tilt study: {rows} steady states over {cases} cases in tilt.parquet\n"))
+    }
 }
 
-/// `tilt.parquet` from a finished folder, and a line saying what it holds.
-pub fn consolidate(dir: &Path) -> Result<String, String> {
-    let manifests = crate::output::aggregate::verified(dir)?;
-    let rows = crate::output::aggregate::consolidate_kind(dir, &manifests, "tilt", &["case_index"])?
-        .map_or(0, |df| df.height());
-    let cases: usize = manifests.iter().map(|m| m.cases).sum();
-    Ok(format!("tilt study: {rows} steady states over {cases} cases in tilt.parquet\n"))
-}
 /// Per shaft angle: the speeds it trims at, and the state at the fastest.
 pub fn table(case: &str, points: &[TiltPoint]) -> String {
     let mut s = String::new();

@@ -5,8 +5,8 @@
 //! say which inputs changed (the pipeline's hash, each aircraft file's), and runs with different
 //! settings (power basis, atmosphere, step) are refused unless allowed.
 
-use super::columns::Columns;
-use super::manifest::{read_complete, Manifest};
+use crate::output::write::columns::Columns;
+use crate::output::write::manifest::{read_complete, Manifest};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -295,7 +295,7 @@ pub fn run(
     }
     // The new run's report gains the comparison, kept beside it for later renderings.
     let kept = new_dir.join(super::report::COMPARISON);
-    super::columns::write_atomically(&kept, |f| std::io::Write::write_all(f, s.as_bytes()))
+    crate::output::write::atomic::write_atomically(&kept, |f| std::io::Write::write_all(f, s.as_bytes()))
         .map_err(|e| format!("{}: {e}", kept.display()))?;
     let shown = super::table::Shown::of(&super::report::read_fleet(new_dir)?)?;
     super::report::write(new_dir, &shown, Some(&s))?;

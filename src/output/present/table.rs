@@ -4,6 +4,10 @@
 use polars::prelude::*;
 use std::fmt::Write as _;
 
+/// Rows the report draws as an HTML table (`Shown` holds them all); beyond, the grouped text
+/// table.
+pub const HTML_ROWS: usize = 200;
+
 /// Rows printed one by one up to this many; beyond, the grouped view.
 pub const FULL_ROWS: usize = 40;
 
@@ -29,12 +33,12 @@ fn num(v: Option<f64>, p: usize) -> String {
 pub const FAILURES_LISTED: usize = 100;
 
 /// What a person is shown of a fleet table, gathered a frame at a time so that a million rows
-/// are not held: every row while there are at most `report::HTML_ROWS`, and always the grouped
+/// are not held: every row while there are at most `HTML_ROWS`, and always the grouped
 /// view (one line per aircraft x mission x landing) and the failures.
 #[derive(Default)]
 pub struct Shown {
     pub rows: usize,
-    /// Every row, while the table has at most `report::HTML_ROWS`.
+    /// Every row, while the table has at most `HTML_ROWS`.
     pub full: Option<DataFrame>,
     /// In order of first appearance.
     groups: Vec<Group>,
@@ -90,7 +94,7 @@ impl Shown {
     pub fn add(&mut self, df: &DataFrame) -> Result<(), String> {
         self.rows += df.height();
         self.full = match self.full.take() {
-            _ if self.rows > super::report::HTML_ROWS => None,
+            _ if self.rows > HTML_ROWS => None,
             Some(mut f) => {
                 f.vstack_mut(df).map_err(|e| e.to_string())?;
                 Some(f)
@@ -285,7 +289,7 @@ mod tests {
 
     #[test]
     fn past_the_html_rows_only_the_grouped_view_is_kept() {
-        let n = crate::output::report::HTML_ROWS + 1;
+        let n = HTML_ROWS + 1;
         let mut s = Shown::default();
         for _ in 0..n {
             s.add(&rows("a", &[Some(1.0)], &["ok"])).unwrap();

@@ -12,36 +12,34 @@
 //! - SIGINT and SIGTERM remove the staging folder (and any registered temporary file) before
 //!   the process exits with 130 or 143.
 
+use super::atomic::{register, unregister};
 use std::fs::{File, OpenOptions};
 use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicI32, Ordering};
-use std::sync::{Mutex, OnceLock};
+use std::sync::Mutex;
 use std::time::{Duration, SystemTime};
 
 /// The file every output folder of evtol holds at its top.
 pub const MARKER: &str = ".evtol-run";
 
-/// What a run may write at the top of its output folder (the marker, the manifests, each
-/// study's part folders and the consolidated outputs); anything else there is someone else's.
-pub fn own_entry(name: &str) -> bool {
-    name == MARKER || name == super::manifest::DIR || super::parts::KINDS.contains(&name) || AGGREGATES.contains(&name)
+/// What the studies write at the top of an output folder, besides the marker and the
+/// manifests: their part folders and their consolidated tables (the study registry says which,
+/// `study::layout`). Anything else there is someone else's.
+#[derive(Debug, Clone, Default)]
+pub struct Layout {
+    /// Part folders (`<kind>/aircraft=<id>/part-*.parquet`).
+    pub kinds: Vec<&'static str>,
+    /// Files and folders written by a whole run's consolidation (a shard run into the folder
+    /// makes them stale).
+    pub tables: Vec<&'static str>,
 }
 
-/// The consolidated outputs of a whole run (a shard run into the folder makes them stale).
-pub const AGGREGATES: &[&str] = &[
-    "summary.parquet",
-    "segments.parquet",
-    "fleet.parquet",
-    "tilt.parquet",
-    "oei.parquet",
-    "oei_fleet.parquet",
-    "optimal.parquet",
-    "compare.parquet",
-    "compare.txt",
-    "report.html",
-    "plots",
-];
+impl Layout {
+    /// Whether a run may have written `name` at the top of its folder.
+    pub fn owns(&self, name: &str) -> bool {
+        name == MARKER || name == super::manifest::DIR || self.kinds.contains(&name) || self.tables.contains(&name)
+    }
+}
 
 /// A staging folder whose owner left no lock at all is taken as dead after this long.
 const UNLOCKED_AGE: Duration = Duration::from_secs(3600);
@@ -51,32 +49,9 @@ const HEARTBEAT: Duration = Duration::from_secs(30);
 /// not (file systems without them) or may not reach across hosts (NFS mounted `nolock`).
 const HEARTBEAT_AGE: Duration = Duration::from_secs(600);
 
-/// This process's token: host, pid and 64 random bits, unique across hosts and containers that
-/// share a folder (two containers may both be pid 1).
-pub fn token() -> &'static str {
-    static TOKEN: OnceLock<String> = OnceLock::new();
-    TOKEN.get_or_init(|| {
-        let host: String =
-            hostname().chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).take(32).collect();
-        format!("{host}-{}-{:016x}", std::process::id(), fastrand::u64(..))
-    })
-}
-
-fn hostname() -> String {
-    let mut buf = [0u8; 256];
-    // SAFETY: the buffer is valid for its length; gethostname NUL-terminates within it or truncates.
-    let ok = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0;
-    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
-    if ok && end > 0 {
-        String::from_utf8_lossy(&buf[..end]).into_owned()
-    } else {
-        "host".into()
-    }
-}
-
 /// Resolves and checks `--out` before a run: returns the folder to write (symlinks followed,
 /// absolute, `.` and `..` resolved), or why it may not be written.
-pub fn resolve_out(out: &Path, force: bool) -> Result<PathBuf, String> {
+pub fn resolve_out(out: &Path, force: bool, layout: &Layout) -> Result<PathBuf, String> {
     let shown = out.display();
     if out.as_os_str().is_empty() {
         return Err("--out is empty".into());
@@ -110,7 +85,7 @@ pub fn resolve_out(out: &Path, force: bool) -> Result<PathBuf, String> {
         Ok(m) if !m.is_dir() => Err(format!(
             "{shown}: is a file, not an output folder; refusing to replace it (remove it or choose another --out)"
         )),
-        Ok(_) => match foreign(&real)? {
+        Ok(_) => match foreign(&real, layout)? {
             Some(what) if !force => Err(format!(
                 "{shown}: {what}: it is not an evtol output folder, and a run replaces its folder whole; \
                  choose another --out, or pass --force to replace it"
@@ -122,7 +97,7 @@ pub fn resolve_out(out: &Path, force: bool) -> Result<PathBuf, String> {
 }
 
 /// Why `dir` is not an evtol output folder (None if it is one, or is empty).
-fn foreign(dir: &Path) -> Result<Option<String>, String> {
+fn foreign(dir: &Path, layout: &Layout) -> Result<Option<String>, String> {
     let mut names: Vec<String> = Vec::new();
     for e in std::fs::read_dir(dir).map_err(|e| format!("{}: cannot list: {e}", dir.display()))? {
         let e = e.map_err(|e| format!("{}: cannot list: {e}", dir.display()))?;
@@ -133,15 +108,16 @@ fn foreign(dir: &Path) -> Result<Option<String>, String> {
         return Ok(None);
     }
     // Temporary files of an interrupted atomic write (`.<name>.tmp-<token>`) are ours too.
-    let ours = |n: &str| own_entry(n) || (n.starts_with('.') && n.contains(".tmp-"));
+    let ours = |n: &str| layout.owns(n) || (n.starts_with('.') && n.contains(".tmp-"));
     if let Some(n) = names.iter().find(|n| !ours(n)) {
         let others = names.iter().filter(|n| !ours(n)).count();
         return Ok(Some(format!("holds {others} entries evtol does not write (first: {n:?})")));
     }
-    // Output folders of earlier versions carry manifests (or the tilt study's table) but no
-    // marker. A folder holding only temporary files of ours is one a run (another shard, say)
+    // Output folders of earlier versions carry manifests (or a study's table) but no marker. A folder holding only temporary files of ours is one a run (another shard, say)
     // has just begun: its marker is being written (`..evtol-run.tmp-<token>`).
-    let evidence = |n: &String| [MARKER, "_manifest", "tilt.parquet", "fleet.parquet"].contains(&n.as_str());
+    let evidence = |n: &String| {
+        n == MARKER || n == super::manifest::DIR || (n.ends_with(".parquet") && layout.tables.contains(&n.as_str()))
+    };
     let temporary = |n: &String| n.starts_with('.') && n.contains(".tmp-");
     if !names.iter().any(evidence) && !names.iter().all(temporary) {
         return Ok(Some("holds no evtol marker or manifest".into()));
@@ -153,12 +129,12 @@ fn foreign(dir: &Path) -> Result<Option<String>, String> {
 pub fn write_marker(dir: &Path, run: &str) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let text = format!("evtol {} run {run}\n", env!("CARGO_PKG_VERSION"));
-    super::columns::write_atomically(&dir.join(MARKER), |f| std::io::Write::write_all(f, text.as_bytes()))
+    super::atomic::write_atomically(&dir.join(MARKER), |f| std::io::Write::write_all(f, text.as_bytes()))
 }
 
 /// Removes the whole-run aggregates and plots a shard run into `dir` would leave stale.
-pub fn remove_aggregates(dir: &Path) -> std::io::Result<()> {
-    for name in AGGREGATES {
+pub fn remove_aggregates(dir: &Path, layout: &Layout) -> std::io::Result<()> {
+    for name in &layout.tables {
         let p = dir.join(name);
         match std::fs::symlink_metadata(&p) {
             Ok(m) if m.is_dir() => std::fs::remove_dir_all(&p)?,
@@ -225,7 +201,7 @@ fn token_host(token: &str) -> &str {
 
 /// Whether this host's own token names the host.
 fn same_host(token: &str) -> bool {
-    token_host(token) == token_host(self::token())
+    token_host(token) == token_host(super::atomic::token())
 }
 
 fn older_than(p: &Path, age: Duration) -> bool {
@@ -255,7 +231,7 @@ impl Staging {
         let parent = out.parent().ok_or_else(|| format!("{}: no parent folder", out.display()))?;
         let name = out.file_name().and_then(|n| n.to_str()).ok_or_else(|| format!("{}: not a name", out.display()))?;
         clear_dead(parent, name, out);
-        let token = token();
+        let token = super::atomic::token();
         let lock_path = parent.join(format!(".{name}.staging-{token}.lock"));
         let dir = parent.join(format!(".{name}.staging-{token}"));
         let old = parent.join(format!(".{name}.old-{token}"));
@@ -311,7 +287,7 @@ impl Staging {
     pub fn swap_into_place(&self, out: &Path) -> Result<(), String> {
         // The interrupt handler cleans up only between swaps, never during one.
         let _guard = SWAP.lock().unwrap_or_else(|e| e.into_inner());
-        if interrupted() {
+        if super::atomic::interrupted() {
             return Err("interrupted".into());
         }
         // Two runs into one absent folder can race: the loser exchanges with the winner's.
@@ -434,8 +410,6 @@ fn exchange(_: &Path, _: &Path) -> bool {
     false
 }
 
-/// Paths removed if the process is interrupted.
-static CLEANUP: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 /// Held while outputs are swapped into place, and by the interrupt handler while it cleans up.
 static SWAP: Mutex<()> = Mutex::new(());
 /// While a fallback swap has moved the previous outputs aside: (aside, out).
@@ -446,36 +420,6 @@ fn set_restore(pair: Option<(PathBuf, PathBuf)>) {
         *r = pair;
     }
 }
-/// The signal that interrupted the run, 0 if none.
-static SIGNAL: AtomicI32 = AtomicI32::new(0);
-
-/// Registers a path (folder or file) to remove if the process is interrupted.
-pub fn register(p: &Path) {
-    if let Ok(mut v) = CLEANUP.lock() {
-        v.push(p.to_path_buf());
-    }
-}
-
-/// Forgets a registered path (it was moved into place or removed).
-pub fn unregister(p: &Path) {
-    if let Ok(mut v) = CLEANUP.lock() {
-        v.retain(|q| q != p);
-    }
-}
-
-/// Whether SIGINT or SIGTERM has arrived (long loops stop early).
-pub fn interrupted() -> bool {
-    SIGNAL.load(Ordering::SeqCst) != 0
-}
-
-/// The exit code of an interrupted run, 128 + the signal (None if not interrupted): whichever
-/// thread exits first, the handler's or the main one unwinding the run, exits with it.
-pub fn interrupted_exit_code() -> Option<u8> {
-    match SIGNAL.load(Ordering::SeqCst) {
-        0 => None,
-        sig => u8::try_from(128 + sig).ok(),
-    }
-}
 
 /// Installs the SIGINT/SIGTERM handler: it removes every registered path and exits with
 /// 128 + the signal number (130 for Ctrl-C, 143 for SIGTERM).
@@ -484,7 +428,7 @@ pub fn on_interrupt_clean_up() -> std::io::Result<()> {
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
     std::thread::Builder::new().name("evtol-signals".into()).spawn(move || {
         if let Some(sig) = signals.forever().next() {
-            SIGNAL.store(sig, Ordering::SeqCst);
+            super::atomic::note_signal(sig);
             // Wait out a swap in progress; after it, the paths registered are what to remove.
             let _guard = SWAP.lock().unwrap_or_else(|e| e.into_inner());
             if let Some((aside, out)) = RESTORE.lock().ok().and_then(|r| r.clone()) {
@@ -492,7 +436,7 @@ pub fn on_interrupt_clean_up() -> std::io::Result<()> {
                     let _ = std::fs::rename(&aside, &out);
                 }
             }
-            let paths: Vec<PathBuf> = CLEANUP.lock().map(|v| v.clone()).unwrap_or_default();
+            let paths: Vec<PathBuf> = super::atomic::registered();
             // The writer may still be creating a file while the folder goes: try a few times.
             for _ in 0..5 {
                 paths.iter().for_each(|p| remove_any(p));
@@ -560,6 +504,8 @@ mod tests {
     #[test]
     fn foreign_folders_are_named() {
         let d = scratch("foreign");
+        let layout = Layout { kinds: vec!["summary"], tables: vec!["fleet.parquet", "plots"] };
+        let foreign = |d: &Path| foreign(d, &layout);
         assert_eq!(foreign(&d).unwrap(), None, "empty");
         std::fs::write(d.join("thesis.tex"), "x").unwrap();
         assert!(foreign(&d).unwrap().unwrap().contains("thesis.tex"));

@@ -3,9 +3,8 @@
 //! range, energy share per segment, powers and the case's parameters). Reads only the part files
 //! the manifests list, so shards aggregate to the same bytes as one run.
 
-use super::manifest::{self, Manifest};
-use super::parts::KINDS;
-use crate::mission::plan::SegmentKind;
+use crate::output::write::manifest::{self, Manifest};
+use crate::vocab::SegmentKind;
 use polars::prelude::*;
 use std::path::Path;
 
@@ -37,17 +36,24 @@ fn listed(manifests: &[Manifest], kind: &str) -> Vec<(String, Vec<String>)> {
         .collect()
 }
 
-/// Part files on disk, relative to `dir`.
+/// Part files on disk, relative to `dir`: every `<kind>/aircraft=<id>/*.parquet`, whichever
+/// study wrote them.
 fn on_disk(dir: &Path) -> Vec<String> {
     let mut out = Vec::new();
-    for kind in KINDS {
-        let Ok(folders) = std::fs::read_dir(dir.join(kind)) else { continue };
+    let Ok(kinds) = std::fs::read_dir(dir) else { return out };
+    for kind in kinds.filter_map(|e| e.ok()).filter(|e| e.path().is_dir()) {
+        let kind = kind.file_name().to_string_lossy().to_string();
+        let Ok(folders) = std::fs::read_dir(dir.join(&kind)) else { continue };
         for f in folders.filter_map(|e| e.ok()) {
+            let folder = f.file_name().to_string_lossy().to_string();
+            if !folder.starts_with("aircraft=") {
+                continue;
+            }
             let Ok(files) = std::fs::read_dir(f.path()) else { continue };
             for p in files.filter_map(|e| e.ok()) {
                 let name = p.file_name().to_string_lossy().to_string();
                 if name.ends_with(".parquet") && !name.starts_with('.') {
-                    out.push(format!("{kind}/{}/{name}", f.file_name().to_string_lossy()));
+                    out.push(format!("{kind}/{folder}/{name}"));
                 }
             }
         }
@@ -108,7 +114,7 @@ fn parquet_writer<W: std::io::Write>(out: W, df: &DataFrame, manifest: &Manifest
 
 /// Writes a frame with the run's metadata and its columns' units, atomically.
 fn write(df: &mut DataFrame, path: &Path, manifest: &Manifest) -> Result<(), String> {
-    super::columns::write_atomically(path, |f| {
+    crate::output::write::atomic::write_atomically(path, |f| {
         parquet_writer(f, df, manifest).finish(df).map(|_| ()).map_err(std::io::Error::other)
     })
     .map_err(|e| format!("{}: {e}", path.display()))
@@ -397,10 +403,10 @@ pub fn aggregate(dir: &Path) -> Result<Fleet, String> {
     };
     let io = |e: String| std::io::Error::other(e);
     let paths = (file("summary.parquet"), file("segments.parquet"), file("fleet.parquet"));
-    super::columns::write_atomically(&paths.0, |s| {
-        super::columns::write_atomically(&paths.2, |f| {
+    crate::output::write::atomic::write_atomically(&paths.0, |s| {
+        crate::output::write::atomic::write_atomically(&paths.2, |f| {
             if with_segments {
-                super::columns::write_atomically(&paths.1, |g| stream(s, Some(g), f).map_err(io))
+                crate::output::write::atomic::write_atomically(&paths.1, |g| stream(s, Some(g), f).map_err(io))
             } else {
                 stream(s, None, f).map_err(io)
             }
@@ -432,7 +438,7 @@ mod tests {
             pipeline: "t.toml".into(),
             pipeline_sha256: String::new(),
             catalog_sha256: String::new(),
-            settings: String::new(),
+            settings: crate::pipeline::RunSettings::from_text("dt_s=0.1").unwrap(),
             cases: 0,
             failed: 0,
             parts: Vec::new(),

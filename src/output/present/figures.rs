@@ -6,10 +6,10 @@ use super::plots::{figure, Panel, Series};
 use crate::catalog::Aircraft;
 use crate::mission::evaluate::MissionResult;
 use crate::mission::fly::Trace;
-use crate::mission::plan::{Mission, SegmentKind};
 use crate::mission::tilt::TiltPoint;
+use crate::output::present::Flown;
 use crate::physics::trim::Role;
-use crate::pipeline::{CaseResult, Outcome};
+use crate::vocab::{Mission, SegmentKind};
 use std::path::Path;
 
 /// One line of the mission figures: an aircraft's case flown with one landing.
@@ -19,14 +19,14 @@ struct Line<'a> {
     result: &'a MissionResult,
 }
 
-fn lines(results: &[CaseResult]) -> Vec<Line<'_>> {
-    let per_aircraft = |id: &str| results.iter().filter(|r| r.aircraft_id == id).count();
+fn lines<'a>(flown: &[Flown<'a>]) -> Vec<Line<'a>> {
+    let per_aircraft = |id: &str| flown.iter().filter(|f| f.aircraft_id == id).count();
     let mut out = Vec::new();
-    for r in results {
-        let Outcome::Flown { aircraft, results: missions } = &r.outcome else { continue };
-        for m in missions.iter().filter(|m| m.mission == Mission::Main) {
-            let case = if per_aircraft(&r.aircraft_id) > 1 { format!(" {}", r.case.id) } else { String::new() };
-            out.push(Line { label: format!("{}{case} {}", r.aircraft_id, m.landing.name()), aircraft, result: m });
+    for f in flown {
+        for m in f.missions.iter().filter(|m| m.mission == Mission::Main) {
+            let case = if per_aircraft(f.aircraft_id) > 1 { format!(" {}", f.case_id) } else { String::new() };
+            let label = format!("{}{case} {}", f.aircraft_id, m.landing.name());
+            out.push(Line { label, aircraft: f.aircraft, result: m });
         }
     }
     out
@@ -249,9 +249,9 @@ fn transition_figures(
 }
 
 /// Mission figures of a run's results into `dir`; returns the file names.
-pub fn mission_figures(dir: &Path, results: &[CaseResult]) -> Result<Vec<String>, String> {
+pub fn mission_figures(dir: &Path, flown: &[Flown]) -> Result<Vec<String>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let all = lines(results);
+    let all = lines(flown);
     // The climb does not depend on the landing: one line per aircraft case.
     let mut seen = std::collections::HashSet::new();
     let climbs: Vec<&Line> =

@@ -362,7 +362,7 @@ mod tests {
         let cases: Vec<String> = (0..40).map(|i| format!("case-{i:03}")).collect();
         let case_runs: Vec<(&str, usize)> = (0..rows / 7_500).map(|i| (cases[i % 40].as_str(), 7_500)).collect();
         let groups = ["front", "rear", "pusher"];
-        let mut c = crate::output::columns::Columns::new();
+        let mut c = crate::output::write::columns::Columns::new();
         c.category_runs("case", case_runs.iter().copied())
             .category_runs("group", (0..rows).map(|i| (groups[i % 3], 1)))
             .dense("t_s", "s", (0..rows).map(|i| i as f64 * 0.1).collect());
@@ -404,7 +404,7 @@ mod tests {
     /// Columns of unequal lengths are refused, as an Arrow record batch refused them.
     #[test]
     fn a_coded_column_of_another_length_is_an_error_not_a_file() {
-        let mut c = crate::output::columns::Columns::new();
+        let mut c = crate::output::write::columns::Columns::new();
         c.category_runs("case", [("a", 10)]).dense("t_s", "s", vec![0.0; 9]);
         let e = c.encode(&[], 1).unwrap_err().to_string();
         assert!(e.contains("t_s has 9 rows, the first 10"), "{e}");

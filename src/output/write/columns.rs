@@ -196,7 +196,7 @@ impl Columns {
     /// Writes the batch to `path` atomically at a zstd level (1 is fastest).
     pub fn write_with(&self, path: &Path, metadata: &[(String, String)], level: i32) -> std::io::Result<()> {
         let bytes = self.encode(metadata, level)?;
-        write_atomically(path, |file| std::io::Write::write_all(file, &bytes))
+        super::atomic::write_atomically(path, |file| std::io::Write::write_all(file, &bytes))
     }
 
     /// The whole Parquet file in memory, its columns (and row groups) encoded and compressed in
@@ -273,28 +273,3 @@ const SMALL_ROWS: usize = 1024;
 
 /// Rows per Parquet row group, at most (a part of a large chunk holds several).
 const ROW_GROUP_ROWS: usize = 256 * 1024;
-
-/// Calls `fill` on a buffered temporary file beside `path`, syncs it, then renames it to `path`.
-/// On any error the temporary file is removed and `path` is left as it was. The buffer matters:
-/// polars writes a Parquet file in pieces of a few bytes (11,780 `write` calls for one aircraft's
-/// consolidated tables before it).
-pub fn write_atomically(
-    path: &Path,
-    fill: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> std::io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)?;
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let tmp = dir.join(format!(".{name}.tmp-{}", super::place::token()));
-    let result = (|| {
-        let mut file = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(&tmp)?);
-        fill(&mut file)?;
-        let file = file.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}

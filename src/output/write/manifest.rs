@@ -1,7 +1,8 @@
 //! Shard manifests: `_manifest/shard-<K>of<N>.toml`, written last by each shard, list its part
 //! files. Aggregation trusts only a complete, consistent set of them.
 
-use serde::{Deserialize, Serialize};
+use crate::pipeline::{Plan, RunSettings};
+use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
 
 pub const DIR: &str = "_manifest";
@@ -19,7 +20,9 @@ pub struct Manifest {
     pub pipeline: String,
     pub pipeline_sha256: String,
     pub catalog_sha256: String,
-    pub settings: String,
+    /// What two runs must share to be compared (a `key=value,...` text in earlier versions).
+    #[serde(deserialize_with = "settings")]
+    pub settings: RunSettings,
     pub cases: usize,
     pub failed: usize,
     pub parts: Vec<Part>,
@@ -27,6 +30,20 @@ pub struct Manifest {
 
 fn missions() -> String {
     "missions".into()
+}
+
+/// A manifest's settings: a table, or the text of earlier versions.
+fn settings<'de, D: Deserializer<'de>>(d: D) -> Result<RunSettings, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Written {
+        Table(RunSettings),
+        Text(String),
+    }
+    match Written::deserialize(d)? {
+        Written::Table(s) => Ok(s),
+        Written::Text(t) => RunSettings::from_text(&t).map_err(serde::de::Error::custom),
+    }
 }
 
 /// A part file as written: `aggregate` checks each against the file on disk.
@@ -40,6 +57,29 @@ pub struct Part {
 }
 
 impl Manifest {
+    /// The manifest of shard `shard` of `shards` of a run of `plan` by the study `study`, before
+    /// its cases and parts are counted.
+    pub fn of(plan: &Plan, study: &str, (shard, shards): (usize, usize)) -> Manifest {
+        Manifest {
+            study: study.into(),
+            shard,
+            shards,
+            run: plan.name.clone(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            // The file name only: shards started from another folder still aggregate to the same bytes.
+            pipeline: plan
+                .path
+                .file_name()
+                .map_or_else(|| plan.path.display().to_string(), |n| n.to_string_lossy().to_string()),
+            pipeline_sha256: plan.sha256.clone(),
+            catalog_sha256: plan.catalog_hashes(),
+            settings: plan.run_settings(),
+            cases: 0,
+            failed: 0,
+            parts: Vec::new(),
+        }
+    }
+
     pub fn file_name(shard: usize, shards: usize) -> String {
         format!("shard-{shard}of{shards}.toml")
     }
@@ -48,7 +88,7 @@ impl Manifest {
     pub fn write(&self, dir: &Path) -> std::io::Result<()> {
         let text = toml::to_string(self).map_err(std::io::Error::other)?;
         let path = dir.join(DIR).join(Self::file_name(self.shard, self.shards));
-        super::columns::write_atomically(&path, |f| std::io::Write::write_all(f, text.as_bytes()))
+        super::atomic::write_atomically(&path, |f| std::io::Write::write_all(f, text.as_bytes()))
     }
 
     /// Key-value metadata that every output derived from this run carries (no shard detail).
@@ -60,29 +100,22 @@ impl Manifest {
             ("evtol.pipeline".into(), self.pipeline.clone()),
             ("evtol.pipeline_sha256".into(), self.pipeline_sha256.clone()),
             ("evtol.catalog_sha256".into(), self.catalog_sha256.clone()),
-            ("evtol.settings".into(), self.settings.clone()),
+            ("evtol.settings".into(), self.settings.to_string()),
             ("evtol.units".into(), units.to_string()),
             ("evtol.power_basis".into(), power_basis_note(&self.settings)),
         ]
     }
 }
 
-/// The basis of every power and energy column, from a run's settings string.
-pub fn power_basis_note(settings: &str) -> String {
-    use crate::mission::evaluate::PowerBasis;
-    let name = settings.split(',').find_map(|kv| kv.strip_prefix("power_basis=")).unwrap_or("");
-    let basis = [PowerBasis::Rotor, PowerBasis::Propulsive, PowerBasis::Electrical, PowerBasis::Battery]
-        .into_iter()
-        .find(|b| b.name() == name);
-    match basis {
-        Some(b) => format!(
-            "{}: every power (_kw) and energy (_kwh) column is drawn power, {}, except the *_rotor_power_kw \
-             columns and the rotors table's power_kw, induced_kw, profile_kw and motion_kw, which are rotor shaft power",
-            b.name(),
-            b.describe()
-        ),
-        None => format!("unknown basis {name:?}"),
-    }
+/// The basis of every power and energy column, in words.
+pub fn power_basis_note(settings: &RunSettings) -> String {
+    let b = settings.power_basis;
+    format!(
+        "{}: every power (_kw) and energy (_kwh) column is drawn power, {}, except the *_rotor_power_kw \
+         columns and the rotors table's power_kw, induced_kw, profile_kw and motion_kw, which are rotor shaft power",
+        b.name(),
+        b.describe()
+    )
 }
 
 /// Reads every manifest in `dir` and checks that they make one complete run: one manifest per

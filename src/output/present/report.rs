@@ -3,8 +3,8 @@
 //! (pipeline, catalog hashes, version, settings), and, once `evtol compare` has run, the
 //! comparison. No script, no network: styles inline, images inline.
 
-use super::manifest::{read_complete, Manifest};
 use super::table::Shown;
+use crate::output::write::manifest::{read_complete, Manifest};
 use base64::Engine as _;
 use polars::prelude::*;
 use std::fmt::Write as _;
@@ -12,9 +12,6 @@ use std::path::Path;
 
 /// The text of the last comparison with this run as NEW (`evtol compare`).
 pub const COMPARISON: &str = "compare.txt";
-
-/// Rows drawn as an HTML table; beyond, the grouped text table.
-pub const HTML_ROWS: usize = 200;
 
 /// The fleet columns shown, in order, with their headings (absent columns are left out).
 const SHOWN: &[(&str, &str)] = &[
@@ -136,12 +133,13 @@ pub fn render(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<Str
     }
     // Provenance.
     let _ = writeln!(h, "<h2>Provenance</h2>\n<dl>");
+    let settings = m.settings.to_string();
     for (k, v) in [
         ("evtol", m.version.as_str()),
         ("study", m.study.as_str()),
         ("pipeline", m.pipeline.as_str()),
         ("pipeline sha256", m.pipeline_sha256.as_str()),
-        ("settings", m.settings.as_str()),
+        ("settings", settings.as_str()),
     ] {
         let _ = writeln!(h, "<dt>{}</dt><dd><code>{}</code></dd>", escape(k), escape(v));
     }
@@ -162,7 +160,7 @@ pub fn write(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<(), 
     };
     let page = render(dir, shown, comparison.or(kept.as_deref()))?;
     let path = dir.join("report.html");
-    super::columns::write_atomically(&path, |f| std::io::Write::write_all(f, page.as_bytes()))
+    crate::output::write::atomic::write_atomically(&path, |f| std::io::Write::write_all(f, page.as_bytes()))
         .map_err(|e| format!("{}: {e}", path.display()))
 }
 

@@ -1,0 +1,79 @@
+//! The study registry: every study named once, the keys of a pipeline file that belong to a
+//! study (`study` and its settings table) checked at load, with the file, the field and the
+//! reason, before any case is made.
+
+use evtol_mission::study::{self, optimal::Optimal, tilt::Tilt};
+use std::path::{Path, PathBuf};
+
+/// A pipeline file over the shipped catalog, with `body` after the common lines.
+fn pipeline(name: &str, body: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("evtol-registry-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let catalog = std::fs::canonicalize("catalog").unwrap();
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, format!("catalog = {:?}\naircraft = [\"generic-tilt\"]\n{body}", catalog.display().to_string()))
+        .unwrap();
+    p
+}
+
+/// The error loading `body` gives: (field, reason).
+fn refused(name: &str, body: &str) -> (String, String) {
+    let p = pipeline(name, body);
+    let e = study::load(&p).expect_err(body);
+    assert!(e.file.contains(&format!("{name}.toml")), "{e}");
+    let _ = std::fs::remove_file(&p);
+    (e.field, e.reason)
+}
+
+#[test]
+fn each_study_is_named_once_and_owns_its_folders() {
+    assert_eq!(study::names(), ["missions", "tilt", "oei", "optimal_transition"]);
+    let layout = study::layout();
+    for kind in ["summary", "segments", "traces", "rotors", "tilt", "oei", "optimal"] {
+        assert!(layout.kinds.contains(&kind), "{kind}: {:?}", layout.kinds);
+    }
+    for table in ["fleet.parquet", "tilt.parquet", "oei_fleet.parquet", "optimal.parquet", "report.html"] {
+        assert!(layout.tables.contains(&table), "{table}: {:?}", layout.tables);
+    }
+    // Every shipped pipeline chooses the study its name says.
+    for (file, name) in
+        [("fleet", "missions"), ("tilt-study", "tilt"), ("oei", "oei"), ("optimal-transition", "optimal_transition")]
+    {
+        let (_, choice) = study::load(Path::new(&format!("pipelines/{file}.toml"))).unwrap();
+        assert_eq!(choice.name, name, "{file}");
+    }
+}
+
+#[test]
+fn a_study_reads_its_own_table_with_its_defaults() {
+    let (_, choice) = study::load(Path::new("pipelines/tilt-study.toml")).unwrap();
+    let tilt = choice.load::<Tilt>().unwrap();
+    assert_eq!(tilt.spec.shaft_deg, [90.0, 60.0, 30.0, 0.0]);
+    assert!(!choice.flies_missions(), "the tilt study holds shaft angles at steady speeds");
+    // No [optimal] table: the defaults, each with its source in `OptimalSpec`.
+    let (_, choice) = study::load(&pipeline("optimal-defaults", "study = \"optimal_transition\"\n")).unwrap();
+    let o = choice.load::<Optimal>().unwrap();
+    assert_eq!((o.spec.max_longitudinal_g, o.spec.max_vertical_g, o.spec.max_evaluations), (0.15, 0.1, 1500));
+    assert!(choice.flies_missions());
+}
+
+#[test]
+fn the_study_keys_are_checked_at_load() {
+    let (field, reason) = refused("unknown-study", "study = \"tilts\"\n");
+    assert_eq!(field, "study");
+    assert!(reason.contains("\"tilts\"") && reason.contains("optimal_transition"), "{reason}");
+    // A study's settings under another study would be silently ignored: refused, naming both.
+    let (field, reason) = refused("foreign-table", "[optimal]\nmax_vertical_g = 0.2\n");
+    assert_eq!(field, "optimal");
+    assert!(reason.contains("optimal_transition") && reason.contains("missions"), "{reason}");
+    let (field, reason) = refused("typo", "study = \"tilt\"\n[tilt]\nshaft_degs = [0]\n");
+    assert_eq!((field.as_str(), reason.as_str()), ("tilt.shaft_degs", "unknown key"));
+    let (field, reason) = refused("empty-shafts", "study = \"tilt\"\n[tilt]\nshaft_deg = []\n");
+    assert_eq!(field, "tilt.shaft_deg");
+    assert!(reason.contains("finite angles"), "{reason}");
+    let (field, reason) = refused("bad-limit", "study = \"optimal_transition\"\n[optimal]\nmax_pitch_deg = 120\n");
+    assert_eq!(field, "optimal.max_pitch_deg");
+    assert!(reason.contains("(0, 90]"), "{reason}");
+    let (field, _) = refused("not-a-name", "study = 3\n");
+    assert_eq!(field, "study");
+}
