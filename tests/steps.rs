@@ -14,7 +14,7 @@ const TOL: Tolerance = Tolerance { relative: 1e-5, max_dt: 10.0, resolution: 0.0
 #[test]
 fn every_transient_segment_of_the_fleet_meets_its_energy_within_1e_4_of_a_0_01_s_reference() {
     // The reference is the trapezoid at 0.01 s, whose own error is ~100x below the 0.1 s one's
-    // (6e-6 at most on fleet-sweep): a bound of 1e-4 (issue 12) checks the tolerance's steps,
+    // (6e-6 at most on fleet-sweep): a bound of 1e-4 checks the tolerance's steps,
     // not the reference's. The estimate the segment reports must cover the error it makes.
     let params = MissionParams::default();
     for id in ["alia-250-like", "s4-like", "vx4-like", "generic-tilt"] {
