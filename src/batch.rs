@@ -193,7 +193,7 @@ fn write_parts<S: Study>(
             |c| study.evaluate(plan, c),
             |chunk| encode(plan, study, chunk, meta),
             |chunk, encoded| {
-                let step = observe(&chunk).and_then(|()| encoded);
+                let step = observe(&chunk).and(encoded);
                 match step {
                     Ok(parts) => tx.send(parts).map_err(|_| ()),
                     Err(e) => {
