@@ -23,8 +23,8 @@ enum Command {
         /// Output folder (default: outputs/<pipeline file stem>).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Worker threads, at least 1 (default: all cores).
-        #[arg(long, value_parser = parse_threads)]
+        /// Worker threads, 1 to 1024 (default: all cores).
+        #[arg(long, value_parser = parse_threads, allow_hyphen_values = true)]
         threads: Option<usize>,
         /// Evaluate shard K of N (K/N, 1-based) into part files; then `evtol aggregate`.
         #[arg(long, value_parser = parse_shard)]
@@ -66,7 +66,7 @@ enum Command {
         base: PathBuf,
         new: PathBuf,
         /// Alert (exit 4) when any value changes by more than this fraction (0.01: 1 %).
-        #[arg(long, value_name = "FRACTION")]
+        #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
         fail_above: Option<f64>,
         /// Compare runs whose settings (power basis, atmosphere, step) differ.
         #[arg(long)]
@@ -98,15 +98,25 @@ fn parse_selection(s: &str) -> Result<evtol_mission::output::present::select::Se
     evtol_mission::output::present::select::Selection::parse(s)
 }
 
+/// Most worker threads a run takes: each holds a stack and a share of the chunk in flight, and
+/// past the cores they only take turns (4294967297 threads once made 5,500 before any work).
+const MAX_THREADS: usize = 1024;
+
 fn parse_threads(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(0) => Err("0 threads cannot run anything: give at least 1".into()),
-        Ok(n) => Ok(n),
+    match s.trim().parse::<i128>() {
+        Ok(n) if n < 1 => Err(format!("{n} threads cannot run anything: give at least 1")),
+        Ok(n) if n > MAX_THREADS as i128 => Err(format!("{n} threads: at most {MAX_THREADS}")),
+        Ok(n) => Ok(n as usize),
         Err(_) => Err(format!("{s:?} is not a whole number")),
     }
 }
 
 fn main() -> ExitCode {
+    // A closed pipe ends the run as it ends any Unix tool (`evtol run ... | head`): SIGPIPE,
+    // not a panic on the next message. The staging goes with the next run; the previous
+    // outputs stay as they were.
+    // SAFETY: restoring a signal's default action has no preconditions.
+    unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     if let Err(e) = evtol_mission::output::write::place::on_interrupt_clean_up() {
         eprintln!("evtol: cannot install the interrupt handler: {e}");
         return ExitCode::from(1);

@@ -102,6 +102,11 @@ fn one_catalog_edit_shows_as_that_aircraft_changed_and_alerts_over_the_threshold
     assert!(page.contains("id=\"comparison\""), "kept after aggregate");
     // Within a 10 % threshold nothing alerts.
     assert_eq!(evtol(&["compare", base.to_str().unwrap(), new.to_str().unwrap(), "--fail-above", "0.1"]).0, 0);
+    // A negative threshold is the flag's value, refused with what it must be (not "unexpected
+    // argument '-1'").
+    let (code, _, err) = evtol(&["compare", base.to_str().unwrap(), new.to_str().unwrap(), "--fail-above", "-1"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--fail-above must be a fraction >= 0"), "{err}");
     // Another power basis: refused, then allowed.
     let q = pipeline(&dir, "other", "propulsive");
     let other = dir.join("other");

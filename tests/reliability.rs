@@ -291,6 +291,13 @@ fn meaningless_values_are_refused_at_load() {
     let o = run(&p, &dir.join("out"), &["--threads", "0"]);
     assert_eq!(code(&o), 2, "a usage error");
     assert!(stderr(&o).contains("at least 1"), "{}", stderr(&o));
+    // A thread count no machine can mean (2^32 + 1 once made 5,500 threads and hung), and a
+    // negative one, named as the flag's value rather than as an unknown argument.
+    for (threads, says) in [("4294967297", "at most 1024"), ("-1", "at least 1")] {
+        let o = run(&p, &dir.join("out"), &["--threads", threads]);
+        assert_eq!(code(&o), 2, "{threads}: a usage error");
+        assert!(stderr(&o).contains("--threads") && stderr(&o).contains(says), "{threads}: {}", stderr(&o));
+    }
     assert!(!dir.join("out").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -448,6 +455,49 @@ fn sigint_and_sigterm_remove_the_staging_and_say_so() {
         assert!(leftovers(&dir).is_empty(), "staging removed: {:?}", leftovers(&dir));
         assert_eq!(std::fs::read(out.join("fleet.parquet")).unwrap(), before, "previous outputs intact");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_closed_pipe_ends_the_run_as_sigpipe_and_sigterm_still_exits_143() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tmp("pipe");
+    let p = pipeline(&dir, "one", ONE);
+    let out = dir.join("out");
+    assert_eq!(code(&run(&p, &out, &[])), 0);
+    let before = std::fs::read(out.join("fleet.parquet")).unwrap();
+    let long = long_pipeline(&dir);
+    // `evtol run ... 2>&1 | head -2`: the reader goes after two lines. The run's next log line
+    // meets a broken pipe and ends it by SIGPIPE, as any Unix tool (not a panic, exit 101).
+    let mut child =
+        evtol().arg("run").arg(&long).arg("--out").arg(&out).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    drop(child.stderr.take());
+    let status = child.wait().unwrap();
+    assert_eq!(status.signal(), Some(libc::SIGPIPE), "{status:?}");
+    assert_eq!(std::fs::read(out.join("fleet.parquet")).unwrap(), before, "previous outputs intact");
+    // Its staging goes with the next run.
+    assert_eq!(code(&run(&p, &out, &[])), 0);
+    assert!(leftovers(&dir).is_empty(), "{:?}", leftovers(&dir));
+    // SIGTERM with its stderr already broken: the handler's message goes nowhere, the staging
+    // is removed and the exit says SIGTERM.
+    let mut child = evtol()
+        .arg("run")
+        .arg(&long)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stderr.take());
+    wait_for_staging(&dir);
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    // SAFETY: a plain kill(2) on our own child's pid.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(143), "{status:?}");
+    assert!(leftovers(&dir).is_empty(), "staging removed: {:?}", leftovers(&dir));
+    assert_eq!(std::fs::read(out.join("fleet.parquet")).unwrap(), before, "previous outputs intact");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -425,6 +425,7 @@ fn set_restore(pair: Option<(PathBuf, PathBuf)>) {
 /// 128 + the signal number (130 for Ctrl-C, 143 for SIGTERM).
 pub fn on_interrupt_clean_up() -> std::io::Result<()> {
     use signal_hook::consts::{SIGINT, SIGTERM};
+    use std::io::Write as _;
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
     std::thread::Builder::new().name("evtol-signals".into()).spawn(move || {
         if let Some(sig) = signals.forever().next() {
@@ -446,7 +447,12 @@ pub fn on_interrupt_clean_up() -> std::io::Result<()> {
                 std::thread::sleep(Duration::from_millis(50));
             }
             let what = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
-            eprintln!(
+            // Written, not printed, with SIGPIPE ignored: a closed stderr must not turn the exit
+            // into a panic or a SIGPIPE; it exits 128 + the signal either way.
+            // SAFETY: ignoring a signal has no preconditions; the process exits right after.
+            unsafe { libc::signal(libc::SIGPIPE, libc::SIG_IGN) };
+            let _ = writeln!(
+                std::io::stderr(),
                 "evtol: interrupted ({what}); removed {} staging paths, the previous outputs are untouched",
                 paths.len()
             );
