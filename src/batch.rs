@@ -61,13 +61,11 @@ pub fn run(plan: &Plan, study: &Choice, opts: &Options) -> Result<Report, String
     }
     impl Visitor for Runner<'_> {
         fn visit<S: Study>(&mut self) {
-            if S::NAME == self.choice.name {
-                self.report = Some(self.choice.load::<S>().and_then(|s| run_study(self.plan, self.opts, &s)));
-            }
+            self.report = Some(self.choice.load::<S>().and_then(|s| run_study(self.plan, self.opts, &s)));
         }
     }
     let mut r = Runner { plan, choice: study, opts, report: None };
-    crate::study::each(&mut r);
+    crate::study::with_study(study.name, &mut r);
     r.report.unwrap_or_else(|| Err(format!("no study {:?}", study.name)))
 }
 

@@ -427,6 +427,27 @@ fn wait_for_staging(dir: &Path) {
     panic!("no staging folder appeared: {:?}", names(dir));
 }
 
+/// Starts a run of `pipeline` into `out` (with `extra` flags), its stderr piped to the test.
+fn spawn(pipeline: &Path, out: &Path, extra: &[&str]) -> std::process::Child {
+    evtol()
+        .arg("run")
+        .arg(pipeline)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Sends `sig` to a run once its staging folder has appeared in `dir` (and it is under way).
+fn signal_when_staged(child: &std::process::Child, dir: &Path, sig: i32) {
+    wait_for_staging(dir);
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    // SAFETY: a plain kill(2) on our own child's pid.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, sig) }, 0);
+}
+
 #[test]
 fn sigint_and_sigterm_remove_the_staging_and_say_so() {
     let dir = tmp("signals");
@@ -436,19 +457,8 @@ fn sigint_and_sigterm_remove_the_staging_and_say_so() {
     let before = std::fs::read(out.join("fleet.parquet")).unwrap();
     let long = long_pipeline(&dir);
     for (sig, expect) in [(libc::SIGINT, 130), (libc::SIGTERM, 143)] {
-        let child = evtol()
-            .arg("run")
-            .arg(&long)
-            .arg("--out")
-            .arg(&out)
-            .arg("--quiet")
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        wait_for_staging(&dir);
-        std::thread::sleep(std::time::Duration::from_millis(200));
-        // SAFETY: a plain kill(2) on our own child's pid.
-        assert_eq!(unsafe { libc::kill(child.id() as i32, sig) }, 0);
+        let child = spawn(&long, &out, &["--quiet"]);
+        signal_when_staged(&child, &dir, sig);
         let o = child.wait_with_output().unwrap();
         assert_eq!(code(&o), expect, "{}", stderr(&o));
         assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
@@ -469,8 +479,7 @@ fn a_closed_pipe_ends_the_run_as_sigpipe_and_sigterm_still_exits_143() {
     let long = long_pipeline(&dir);
     // `evtol run ... 2>&1 | head -2`: the reader goes after two lines. The run's next log line
     // meets a broken pipe and ends it by SIGPIPE, as any Unix tool (not a panic, exit 101).
-    let mut child =
-        evtol().arg("run").arg(&long).arg("--out").arg(&out).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let mut child = spawn(&long, &out, &[]);
     drop(child.stderr.take());
     let status = child.wait().unwrap();
     assert_eq!(status.signal(), Some(libc::SIGPIPE), "{status:?}");
@@ -480,20 +489,9 @@ fn a_closed_pipe_ends_the_run_as_sigpipe_and_sigterm_still_exits_143() {
     assert!(leftovers(&dir).is_empty(), "{:?}", leftovers(&dir));
     // SIGTERM with its stderr already broken: the handler's message goes nowhere, the staging
     // is removed and the exit says SIGTERM.
-    let mut child = evtol()
-        .arg("run")
-        .arg(&long)
-        .arg("--out")
-        .arg(&out)
-        .arg("--quiet")
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn(&long, &out, &["--quiet"]);
     drop(child.stderr.take());
-    wait_for_staging(&dir);
-    std::thread::sleep(std::time::Duration::from_millis(200));
-    // SAFETY: a plain kill(2) on our own child's pid.
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
+    signal_when_staged(&child, &dir, libc::SIGTERM);
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(143), "{status:?}");
     assert!(leftovers(&dir).is_empty(), "staging removed: {:?}", leftovers(&dir));

@@ -195,12 +195,10 @@ fn merge_cell(path: &Path, table: &mut toml::Table) -> Result<(), String> {
 
 /// Validates an aircraft given as a TOML table (a file's, perhaps with overrides applied).
 pub fn from_table(path: &Path, table: toml::Table) -> Result<Aircraft, CatalogError> {
-    let spec: AircraftSpec = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-        let field = e.path().to_string();
-        let inner = e.into_inner();
-        let message = inner.message().to_string();
-        let (field, reason) = describe_serde(&field, &message);
-        CatalogError { file: path.to_path_buf(), field, reason }
+    let spec: AircraftSpec = from_toml(toml::Value::Table(table)).map_err(|(field, reason)| CatalogError {
+        file: path.to_path_buf(),
+        field,
+        reason,
     })?;
     resolve(path, spec)
 }
@@ -213,6 +211,14 @@ pub(crate) fn syntax_message(text: &str, e: &toml::de::Error) -> String {
         Some(l) => format!("TOML syntax error at line {l}: {msg}"),
         None => format!("TOML syntax error: {msg}"),
     }
+}
+
+/// A TOML value read into `T`: (field, reason) where serde refuses it (`describe_serde`).
+pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(value: toml::Value) -> Result<T, (String, String)> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let field = e.path().to_string();
+        describe_serde(&field, e.into_inner().message())
+    })
 }
 
 /// Turns serde's message into (field, reason): unknown and missing keys name themselves.

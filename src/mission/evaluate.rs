@@ -226,8 +226,8 @@ pub fn evaluate(
     let (params, unflyable) = with_reserve_speed(aircraft, params, settings.atmosphere);
     let params = &params;
     let eta = settings.basis.efficiency(aircraft);
-    let mut main = fly_mission(aircraft, params, Mission::Main, landing, settings);
-    let mut reserve = fly_mission(aircraft, params, Mission::Reserve, landing, settings);
+    let mut main = fly_mission(aircraft, params, Mission::Main, landing, settings, eta);
+    let mut reserve = fly_mission(aircraft, params, Mission::Reserve, landing, settings, eta);
     let budget = Budget::of(aircraft.battery_energy, params, eta, &main, &reserve);
     main.set_cruise(budget.range / budget.v);
     reserve.set_cruise(budget.reserve.duration(budget.range_kept / budget.v));
@@ -307,13 +307,14 @@ impl Flown {
 
 /// Flies one mission's segments, in parallel (each is independent given its plan), at fixed
 /// steps or to the tolerance (`Settings::steps_by_tolerance`), keeping what the traces and a
-/// pack need.
+/// pack need; `eta` divides rotor into drawn energy.
 fn fly_mission(
     aircraft: &Aircraft,
     params: &MissionParams,
     mission: Mission,
     landing: Landing,
     settings: Settings,
+    eta: f64,
 ) -> Flown {
     // A pack needs every step's power and time, traces or not.
     let keep = match (settings.keep_traces, aircraft.pack.is_some()) {
@@ -335,7 +336,6 @@ fn fly_mission(
         .par_iter()
         .map(|plan| fly_segment(aircraft, plan, settings.atmosphere, stepping, keep))
         .collect();
-    let eta = settings.basis.efficiency(aircraft);
     let noncruise = segments.iter().filter(|s| s.kind != SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;
     let cruise_power = segments.iter().find(|s| s.kind == SegmentKind::Cruise).map_or(0.0, |s| s.trace.power[0]);
     Flown { segments, noncruise, cruise_power }
@@ -384,11 +384,11 @@ impl Budget {
     }
 
     /// Why the budget fails a mission: no energy left for its cruise, or none for a reserve.
-    fn short(&self, mission: Mission, noncruise: f64) -> Option<String> {
+    fn short(&self, mission: Mission) -> Option<String> {
         if mission == Mission::Main && self.main_cruise_energy <= 0.0 {
             Some(format!(
                 "non-cruise segments draw {:.1} kWh of {:.1} kWh available",
-                noncruise / 3.6e6,
+                self.main_nc / 3.6e6,
                 self.energy / 3.6e6
             ))
         } else if self.energy - self.main_nc - self.res_nc <= 0.0 {
@@ -456,7 +456,7 @@ impl Common<'_> {
         let eta = self.eta;
         let total = nc + segments.iter().filter(|s| s.kind == SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;
         let (mut status, mut reason) = judge(&segments);
-        if let Some(msg) = self.budget.short(mission, nc) {
+        if let Some(msg) = self.budget.short(mission) {
             status = Status::Failed;
             reason = if reason.is_empty() { msg } else { format!("{msg}; {reason}") };
         }

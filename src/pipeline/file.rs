@@ -200,12 +200,10 @@ impl PipelineSpec {
     /// What a pipeline file's table says (the study's keys taken out: `study::load`); errors
     /// name the file and the field.
     pub fn from_table(path: &Path, table: toml::Table) -> Result<Self, PipelineError> {
-        let file = path.display().to_string();
-        serde_path_to_error::deserialize(table).map_err(|e| {
-            let field = e.path().to_string();
-            let message = e.into_inner().message().to_string();
-            let (field, reason) = crate::catalog::describe_serde(&field, &message);
-            PipelineError { file, field, reason }
+        crate::catalog::from_toml(toml::Value::Table(table)).map_err(|(field, reason)| PipelineError {
+            file: path.display().to_string(),
+            field,
+            reason,
         })
     }
 }

@@ -37,9 +37,7 @@ pub trait Study: Sync + Sized {
     fn load(settings: Option<toml::Value>) -> Result<Self, (String, String)>;
 
     /// Whether its cases fly Table 1's missions (the memory estimate counts their steps).
-    fn flies_missions(&self) -> bool {
-        true
-    }
+    const FLIES_MISSIONS: bool = true;
 
     /// Refuses a run before anything is computed (`cases` of it in this process).
     fn check(&self, _plan: &Plan, _cases: usize) -> Result<(), String> {
@@ -92,6 +90,26 @@ pub fn each(v: &mut impl Visitor) {
     v.visit::<optimal::Optimal>();
 }
 
+/// Calls `v` for the study named `name` alone: false if no study has that name.
+pub fn with_study(name: &str, v: &mut impl Visitor) -> bool {
+    struct Only<'a, V> {
+        name: &'a str,
+        v: &'a mut V,
+        found: bool,
+    }
+    impl<V: Visitor> Visitor for Only<'_, V> {
+        fn visit<S: Study>(&mut self) {
+            if S::NAME == self.name {
+                self.found = true;
+                self.v.visit::<S>();
+            }
+        }
+    }
+    let mut only = Only { name, v, found: false };
+    each(&mut only);
+    only.found
+}
+
 /// The studies' names, in `each`'s order.
 pub fn names() -> Vec<&'static str> {
     struct Names(Vec<&'static str>);
@@ -139,17 +157,15 @@ impl Choice {
 
     /// Whether the chosen study flies Table 1's missions.
     pub fn flies_missions(&self) -> bool {
-        struct Flies<'a>(&'a Choice, bool);
-        impl Visitor for Flies<'_> {
+        struct Flies(bool);
+        impl Visitor for Flies {
             fn visit<S: Study>(&mut self) {
-                if S::NAME == self.0.name {
-                    self.1 = self.0.load::<S>().is_ok_and(|s| s.flies_missions());
-                }
+                self.0 = S::FLIES_MISSIONS;
             }
         }
-        let mut f = Flies(self, true);
-        each(&mut f);
-        f.1
+        let mut f = Flies(true);
+        with_study(self.name, &mut f);
+        f.0
     }
 
     /// Takes the study's keys out of a pipeline file's table: `study` and every study's settings
@@ -213,28 +229,21 @@ pub fn load_within(path: &Path, memory: u64) -> Result<(Plan, Choice), PipelineE
 
 /// Consolidates a finished run's folder with the study that wrote it (its manifests' `study`).
 pub fn consolidate(dir: &Path, name: &str) -> Result<String, String> {
-    struct Run<'a>(&'a Path, &'a str, Option<Result<String, String>>);
+    struct Run<'a>(&'a Path, Option<Result<String, String>>);
     impl Visitor for Run<'_> {
         fn visit<S: Study>(&mut self) {
-            if S::NAME == self.1 {
-                self.2 = Some(S::consolidate(self.0));
-            }
+            self.1 = Some(S::consolidate(self.0));
         }
     }
-    let mut r = Run(dir, name, None);
-    each(&mut r);
-    r.2.unwrap_or_else(|| Err(format!("{}: the manifests name an unknown study {name:?}", dir.display())))
+    let mut r = Run(dir, None);
+    with_study(name, &mut r);
+    r.1.unwrap_or_else(|| Err(format!("{}: the manifests name an unknown study {name:?}", dir.display())))
 }
 
 /// A study's settings table read into `T` (its defaults where the file has none): (field
 /// within the table, reason) for a value serde refuses.
 pub fn settings<T: serde::de::DeserializeOwned + Default>(value: Option<toml::Value>) -> Result<T, (String, String)> {
-    let Some(value) = value else { return Ok(T::default()) };
-    serde_path_to_error::deserialize(value).map_err(|e| {
-        let field = e.path().to_string();
-        let message = e.into_inner().message().to_string();
-        crate::catalog::describe_serde(&field, &message)
-    })
+    value.map_or_else(|| Ok(T::default()), crate::catalog::from_toml)
 }
 
 /// A case's aircraft and mission parameters (`Plan::resolve`), with the wing's level-cruise

@@ -80,9 +80,7 @@ impl Study for Tilt {
     }
 
     /// A row per shaft angle and speed: no mission flown.
-    fn flies_missions(&self) -> bool {
-        false
-    }
+    const FLIES_MISSIONS: bool = false;
 
     fn evaluate(&self, plan: &Plan, case: &Case) -> Sweep {
         let t = &self.spec;
