@@ -81,8 +81,21 @@ pub fn run_study<S: Study>(plan: &Plan, opts: &Options, study: &S) -> Result<Rep
     }
     // Before anything is computed: where the run goes, and that nothing foreign is there.
     let out = place::resolve_out(&opts.out, opts.force, &layout)?;
+    if let Some(r) = opts.rerun.as_deref().filter(|r| place::within(r, &out)) {
+        return Err(format!(
+            "--rerun {}: inside --out {}, which the run replaces whole: the recording would go with the \
+             old outputs; write it beside them (e.g. --rerun {}.rrd)",
+            r.display(),
+            out.display(),
+            out.display()
+        ));
+    }
     let cases = plan.shard(k, n);
     study.check(plan, cases.len())?;
+    if let (Some(select), Some(_)) = (&opts.rerun_select, &opts.rerun) {
+        let id = |c: &&Case| plan.aircraft[c.aircraft].id.as_str();
+        select.check(&study.ranks_by(plan), |g| cases.iter().any(|c| g.matches(&c.id) || g.matches(id(c))))?;
+    }
     let records = study.flown(&[]).is_some();
     let mut recording = Recording::open(
         opts.rerun.as_deref(),
@@ -256,6 +269,8 @@ fn finish_whole<S: Study>(
         let flown: Vec<S::Outcome> = again.par_iter().map(|c| study.evaluate(plan, c)).collect();
         recording.add_ranked(&study.flown(&flown).unwrap_or_default())?;
     }
+    // Whatever can fail in the recording fails before the outputs are replaced.
+    recording.flush()?;
     staging.swap_into_place(out)?;
     Ok(table)
 }
@@ -385,6 +400,10 @@ pub fn list_plots(dir: &Path) -> Vec<String> {
 /// Aggregates a finished run's folder (all shards done): writes the consolidated files and
 /// returns the fleet table.
 pub fn aggregate_dir(dir: &Path) -> Result<String, String> {
+    // What an aggregation killed before it finished left behind.
+    for d in [dir.to_path_buf(), dir.join("plots")] {
+        atomic::clear_dead_temporaries(&d);
+    }
     let manifests = crate::output::write::manifest::read_complete(dir)?;
     crate::study::consolidate(dir, &manifests[0].study)
 }

@@ -196,14 +196,20 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     }
-    let limit = match max_memory_gb {
-        Some(gb) if gb.is_finite() && gb > 0.0 => (gb * 1e9) as u64,
+    let (mut limit, mut source) = match max_memory_gb {
+        Some(gb) if gb.is_finite() && gb > 0.0 => ((gb * 1e9) as u64, "--max-memory-gb"),
         Some(gb) => {
             eprintln!("evtol: --max-memory-gb {gb}: must be a positive number of GB");
             return ExitCode::from(2);
         }
-        None => pipeline::budget::default_limit(),
+        None => (pipeline::budget::default_limit(), "half the machine's memory; raise it with --max-memory-gb"),
     };
+    // A process limit binds whatever the flag says: past it an allocation aborts the run.
+    if let Some((room, which)) = pipeline::budget::rlimit_room(rayon::current_num_threads()) {
+        if room < limit {
+            (limit, source) = (room, which);
+        }
+    }
     let (mut plan, study) = match evtol_mission::study::load_within(path, limit) {
         Ok(p) => p,
         Err(e) => {
@@ -232,8 +238,8 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
     let need = pipeline::budget::estimate(&plan, shard, study.flies_missions());
     if need.total() > limit {
         eprintln!(
-            "evtol: {}: the run would need about {} ({}); the limit is {}. Use fewer cases or steps, \
-             smaller [outputs] chunk_cases, --no-traces, or raise the limit with --max-memory-gb",
+            "evtol: {}: the run would need about {} ({}); the limit is {} ({source}). Use fewer cases or \
+             steps, smaller [outputs] chunk_cases or --no-traces",
             path.display(),
             pipeline::budget::gb(need.total()),
             need.describe(),
@@ -258,6 +264,12 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
                 }
                 if !report.plots.is_empty() {
                     println!("plots: {} charts in {}", report.plots.len(), out.join("plots").display());
+                }
+                if let Some((p, 0, _)) = &report.recording {
+                    eprintln!(
+                        "evtol: warning: {}: the recording holds no case (--rerun-select picked none)",
+                        p.display()
+                    );
                 }
                 if let Some((p, entities, rows)) = &report.recording {
                     println!(
@@ -324,6 +336,19 @@ fn check(paths: &[PathBuf]) -> ExitCode {
     }
     let mut bad = 0;
     for f in &files {
+        // A cell file is checked as a cell (an aircraft names it in its `[battery]`).
+        let table = std::fs::read_to_string(f).ok().and_then(|t| t.parse::<toml::Table>().ok());
+        let is_cell = table.is_some_and(|t| catalog::is_cell_table(&t));
+        if is_cell {
+            match catalog::load_cell(f) {
+                Ok(name) => println!("ok {} (cell: {})", f.display(), name.escape_debug()),
+                Err(e) => {
+                    eprintln!("{e}");
+                    bad += 1;
+                }
+            }
+            continue;
+        }
         match catalog::load(f) {
             Ok(a) => println!("ok {} ({})", f.display(), a.name.escape_debug()),
             Err(e) => {

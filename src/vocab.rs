@@ -70,3 +70,19 @@ impl SegmentKind {
         }
     }
 }
+
+/// A number as a message shows it: plain in the usual range, in exponent form far outside it
+/// (`1e300`, not the 301 digits of `{}`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a.is_finite() && (a >= 1e9 || (a > 0.0 && a < 1e-4)) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}

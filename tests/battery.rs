@@ -73,6 +73,13 @@ fn a_pack_too_small_for_the_landing_fails_at_the_landing_naming_limit_and_time()
     assert!(line.contains("pack: c_rate in transition_descent at t = "), "{line}");
     assert!(line.contains("of the main mission"), "{line}");
     assert!(!line.contains("hover_climb"), "the take-off at full charge passes: {line}");
+    // A pack that cannot fly the mission has no landing charge (its pass ran past the limit).
+    use arrow::array::Array;
+    let file = std::fs::File::open(dir.join("out/summary.parquet")).unwrap();
+    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap().build().unwrap();
+    let batch = reader.map(|b| b.unwrap()).next().unwrap();
+    let soc = batch.column_by_name("landing_soc").unwrap();
+    assert_eq!(soc.null_count(), soc.len(), "landing_soc is null on the failed rows: {soc:?}");
     // Four more strings and every limit holds through main and reserve.
     std::fs::write(dir.join("bigger.toml"), s4_pack(22)).unwrap();
     let (code, _, err) = run(&dir, "bigger");

@@ -9,7 +9,7 @@ use evtol_mission::physics::atmosphere::Atmosphere;
 use evtol_mission::vocab::{Landing, Mission, SegmentKind};
 use std::path::Path;
 
-const TOL: Tolerance = Tolerance { relative: 1e-5, max_dt: 10.0, resolution: 0.05 };
+const TOL: Tolerance = Tolerance { relative: 1e-5, max_dt: 10.0, resolution: 0.05, fixed_dt: 1e-3 };
 
 #[test]
 fn every_transient_segment_of_the_fleet_meets_its_energy_within_1e_4_of_a_0_01_s_reference() {

@@ -14,9 +14,23 @@ set -euo pipefail
 EVTOL="${EVTOL:-evtol}"
 : "${PIPELINE:?set PIPELINE, e.g. pipelines/fleet.toml}" "${ROOT:?set ROOT, the folder of dated runs}"
 KEEP="${KEEP:-14}"
-case "$KEEP" in '' | *[!0-9]* | 0) echo "nightly: KEEP must be a whole number of runs, at least 1 (got '$KEEP')" >&2; exit 1 ;; esac
+# Checked before the run: a setting refused after it would cost the night.
+case "$KEEP" in '' | *[!0-9]*) echo "nightly: KEEP must be a whole number of runs, at least 1 (got '$KEEP')" >&2; exit 1 ;; esac
+KEEP=$((10#$KEEP)) # decimal, whatever its leading zeros (bash reads 010 as octal)
+if [ "$KEEP" -lt 1 ] || [ "$KEEP" -gt 100000 ]; then
+    echo "nightly: KEEP must be within 1..100000 runs (got '$KEEP')" >&2
+    exit 1
+fi
 FAIL_ABOVE="${FAIL_ABOVE:-0.01}"
+if ! [[ "$FAIL_ABOVE" =~ ^([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$ ]]; then
+    echo "nightly: FAIL_ABOVE must be a fraction, 0.05 for 5 % (got '$FAIL_ABOVE')" >&2
+    exit 1
+fi
 DATE="${NIGHTLY_DATE:-$(date -u +%F)}"
+if ! [[ "$DATE" =~ ^[0-9]{4}-[0-9]{2}-[0-9]{2}$ ]]; then
+    echo "nightly: NIGHTLY_DATE must be YYYY-MM-DD (got '$DATE')" >&2
+    exit 1
+fi
 name="$(basename "$PIPELINE" .toml)"
 mkdir -p "$ROOT"
 out="$ROOT/$name-$DATE"
@@ -25,10 +39,13 @@ if [ -e "$out" ]; then
     exit 1
 fi
 shopt -s nullglob
-# The newest earlier run that finished (its report exists: it was swapped into place whole).
+# The newest earlier run that finished: an evtol run (its marker and manifests) whose report
+# exists (it was swapped into place whole). A folder of the user's named like one is not it.
 previous=""
 for d in "$ROOT/$name"-????-??-??; do
-    if [[ "$d" < "$out" ]] && [ -f "$d/report.html" ]; then previous="$d"; fi
+    if [[ "$d" < "$out" ]] && [ -f "$d/report.html" ] && [ -f "$d/.evtol-run" ] && [ -d "$d/_manifest" ]; then
+        previous="$d"
+    fi
 done
 status=0
 "$EVTOL" run "$PIPELINE" --out "$out" --quiet || status=$?
@@ -39,8 +56,12 @@ if [ -n "$previous" ]; then
     [ "$code" -eq 0 ] || [ "$code" -eq 4 ] || exit "$code"
     [ "$code" -eq 4 ] && status=4
 fi
-# Keep the newest KEEP runs; remove only our own dated folders that carry the run marker.
-runs=("$ROOT/$name"-????-??-??)
+# Keep the newest KEEP runs; remove only our own dated folders that carry the run marker (the
+# count is of those: a user's folder named like a run is neither counted nor removed).
+runs=()
+for d in "$ROOT/$name"-????-??-??; do
+    if [ -f "$d/.evtol-run" ] && [ -d "$d/_manifest" ]; then runs+=("$d"); fi
+done
 for ((i = 0; i + KEEP < ${#runs[@]}; i++)); do
     if [ "${runs[$i]}" != "$out" ] && [ -f "${runs[$i]}/.evtol-run" ]; then rm -rf -- "${runs[$i]}"; fi
 done

@@ -8,7 +8,7 @@ use crate::physics::battery::{Cell, Pack, Thermal};
 use crate::physics::rotor::{tip_speed, OperatingPoint, Rotor, RotorPower, SpeedLaw, TipSpeedMode};
 use crate::physics::trim::{GroupGeometry, Layout, Role, MAX_UNKNOWNS};
 use crate::physics::wing::Wing;
-use crate::vocab::Landing;
+use crate::vocab::{Landing, Num};
 use spec::{AircraftSpec, RotorGroupSpec};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -167,6 +167,37 @@ pub fn load(path: &Path) -> Result<Aircraft, CatalogError> {
     from_table(path, load_table(path)?)
 }
 
+/// Whether a TOML table is a cell file's (`catalog/cells/<name>.toml`) rather than an aircraft's.
+pub fn is_cell_table(table: &toml::Table) -> bool {
+    table.contains_key("capacity_ah") && !table.contains_key("mass_kg")
+}
+
+/// Reads and validates a cell file on its own, as a pack of one cell would use it: its name.
+/// Fields are named as in the cell file.
+pub fn load_cell(path: &Path) -> Result<String, CatalogError> {
+    let err = |field: &str, reason: String| CatalogError { file: path.to_path_buf(), field: field.into(), reason };
+    let text = read_text(path, MAX_FILE_BYTES).map_err(|e| err("-", e))?;
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| err("-", syntax_message(&text, &e)))?;
+    let cell: spec::CellSpec = from_toml(toml::Value::Table(table)).map_err(|(f, r)| err(&f, r))?;
+    let battery = spec::BatterySpec {
+        cell,
+        series: 1,
+        parallel: 1,
+        min_soc: 0.0,
+        state_of_health: 1.0,
+        initial_soc: 1.0,
+        cooling_w_per_k: None,
+        ambient_c: None,
+        initial_temperature_c: None,
+    };
+    match pack(path, &battery) {
+        Ok(_) => Ok(battery.cell.name.clone()),
+        // One cell is below a pack's least energy: the cell itself is sound.
+        Err((f, _)) if f == "battery" => Ok(battery.cell.name.clone()),
+        Err((f, r)) => Err(err(f.strip_prefix("battery.cell.").unwrap_or(&f), r)),
+    }
+}
+
 /// Reads an aircraft file as a TOML table (syntax only).
 pub fn load_table(path: &Path) -> Result<toml::Table, CatalogError> {
     let err = |field: &str, reason: String| CatalogError { file: path.to_path_buf(), field: field.into(), reason };
@@ -247,7 +278,7 @@ fn positive(field: &str, v: f64) -> Result<f64, (String, String)> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err((field.to_string(), format!("must be a positive finite number, got {v}")))
+        Err((field.to_string(), format!("must be a positive finite number, got {}", Num(v))))
     }
 }
 
@@ -255,7 +286,7 @@ fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<f64, (String, Strin
     if v.is_finite() && v > lo && v <= hi {
         Ok(v)
     } else {
-        Err((field.to_string(), format!("must be in ({lo}, {hi}], got {v}")))
+        Err((field.to_string(), format!("must be in ({}, {}], got {}", Num(lo), Num(hi), Num(v))))
     }
 }
 
@@ -264,7 +295,7 @@ fn within(field: &str, v: f64, lo: f64, hi: f64, why: &str) -> Result<f64, (Stri
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
-        Err((field.to_string(), format!("must be within [{lo}, {hi}] ({why}), got {v}")))
+        Err((field.to_string(), format!("must be within [{}, {}] ({why}), got {}", Num(lo), Num(hi), Num(v))))
     }
 }
 
@@ -286,7 +317,7 @@ fn finite(field: &str, v: f64) -> Result<f64, (String, String)> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err((field.to_string(), format!("must be finite, got {v}")))
+        Err((field.to_string(), format!("must be finite, got {}", Num(v))))
     }
 }
 
@@ -346,10 +377,10 @@ fn resolve_fields(path: &Path, spec: &AircraftSpec, id: String) -> Result<Aircra
         }
     };
     if incidence.abs() > 20.0 {
-        return Err(("wing.incidence_deg".into(), format!("must be within +/-20 deg, got {incidence}")));
+        return Err(("wing.incidence_deg".into(), format!("must be within +/-20 deg, got {}", Num(incidence))));
     }
     if !(w.cd_fuselage.is_finite() && w.cd_fuselage >= 0.0) {
-        return Err(("wing.cd_fuselage".into(), format!("must be >= 0 and finite, got {}", w.cd_fuselage)));
+        return Err(("wing.cd_fuselage".into(), format!("must be >= 0 and finite, got {}", Num(w.cd_fuselage))));
     }
     within("wing.cd_fuselage", w.cd_fuselage, 0.0, 10.0, "a drag coefficient on the wing area")?;
     let aspect_ratio = span * span / area;
@@ -409,7 +440,11 @@ fn pack(path: &Path, b: &spec::BatterySpec) -> Result<Pack, (String, String)> {
     let c = &b.cell;
     plain_text("battery.cell.name", &c.name)?;
     let capacity = positive("battery.cell.capacity_ah", c.capacity_ah)?;
-    within("battery.cell.capacity_ah", capacity, 0.01, 10_000.0, "a cell's capacity")?;
+    // The largest prismatic cells made hold about 1,000 Ah; a bigger "cell" is a typo or a pack.
+    within("battery.cell.capacity_ah", capacity, 0.01, 1_000.0, "a cell's capacity")?;
+    if let Some(m) = c.mass_g {
+        within("battery.cell.mass_g", m, 1.0, 100_000.0, "a cell of 1 g to 100 kg")?;
+    }
     let resistance =
         within("battery.cell.resistance_mohm", c.resistance_mohm, 0.0, 10_000.0, "a cell's DC resistance")?;
     let max_c = positive("battery.cell.max_continuous_c", c.max_continuous_c)?;
@@ -449,7 +484,22 @@ fn pack(path: &Path, b: &spec::BatterySpec) -> Result<Pack, (String, String)> {
     };
     let cell = Cell { capacity: capacity * 3600.0, resistance: resistance * 1e-3, ocv, max_c, peak, min_voltage };
     let thermal = thermal(b)?;
-    Ok(Pack { cell, series: b.series, parallel: b.parallel, health, min_soc, initial_soc, thermal })
+    let pack = Pack { cell, series: b.series, parallel: b.parallel, health, min_soc, initial_soc, thermal };
+    // As `battery_energy_kwh` is bounded: a pack holds 1 Wh to 100 MWh.
+    let kwh = pack.energy() / 3.6e6;
+    if !(1e-3..=1e5).contains(&kwh) {
+        return Err((
+            "battery".into(),
+            format!(
+                "{} x {} cells of {} Ah hold {} kWh: a pack must hold 1 Wh to 100 MWh",
+                b.series,
+                b.parallel,
+                Num(capacity),
+                Num(kwh)
+            ),
+        ));
+    }
+    Ok(pack)
 }
 
 /// The cells' lumped thermal model: on when the cell gives its heat capacity.
@@ -499,6 +549,10 @@ fn thermal(b: &spec::BatterySpec) -> Result<Option<Thermal>, (String, String)> {
     }))
 }
 
+/// Highest open-circuit voltage of one cell, V: lithium-ion cells charge to 4.2-4.4 V, the
+/// highest-voltage chemistries (LiCoPO4, LiNi0.5Mn1.5O4) to about 5 V.
+pub const MAX_CELL_VOLTS: f64 = 6.0;
+
 /// Reads an OCV curve, CSV `soc,ocv_v`: state of charge from 0 to 1, both strictly increasing.
 pub fn read_ocv(path: &Path) -> Result<Vec<(f64, f64)>, String> {
     let shown = path.display();
@@ -515,8 +569,19 @@ pub fn read_ocv(path: &Path) -> Result<Vec<(f64, f64)>, String> {
             .map(|s| s.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| format!("{shown}: data row {}: expected two numbers", i + 1))?;
-        if v.len() != 2 || !v.iter().all(|x| x.is_finite()) || v[1] <= 0.0 {
-            return Err(format!("{shown}: data row {}: expected a state of charge and a positive voltage", i + 1));
+        if v.len() != 2 || !v.iter().all(|x| x.is_finite()) {
+            return Err(format!("{shown}: data row {}: expected a state of charge and a voltage", i + 1));
+        }
+        if !(0.0..=1.0).contains(&v[0]) {
+            return Err(format!("{shown}: data row {}: state of charge {} is outside [0, 1]", i + 1, Num(v[0])));
+        }
+        if !(v[1] > 0.0 && v[1] <= MAX_CELL_VOLTS) {
+            return Err(format!(
+                "{shown}: data row {}: {} V is no cell's voltage: must be within (0, {MAX_CELL_VOLTS}] V \
+                 (no electrochemical cell reaches 6 V; give a module as cells in series)",
+                i + 1,
+                Num(v[1])
+            ));
         }
         if let Some(&(s, o)) = points.last() {
             if v[0] <= s || v[1] <= o {
@@ -587,11 +652,11 @@ fn rotor_group(at: &str, g: &RotorGroupSpec) -> Result<RotorGroup, (String, Stri
         ));
     }
     if !(g.cd0.is_finite() && g.cd0 >= 0.0) {
-        return Err((f("cd0"), format!("must be >= 0 and finite, got {}", g.cd0)));
+        return Err((f("cd0"), format!("must be >= 0 and finite, got {}", Num(g.cd0))));
     }
     within(&f("cd0"), g.cd0, 0.0, 1.0, "a section drag coefficient")?;
     if !(g.kappa.is_finite() && g.kappa >= 1.0) {
-        return Err((f("kappa"), format!("must be >= 1 and finite, got {}", g.kappa)));
+        return Err((f("kappa"), format!("must be >= 1 and finite, got {}", Num(g.kappa))));
     }
     within(&f("kappa"), g.kappa, 1.0, 3.0, "an induced power factor")?;
     finite(&f("x_m"), g.x_m)?;

@@ -3,7 +3,6 @@
 
 use super::fly::{flag, fly_segment, Keep, SegmentResult, Stepping};
 use super::plan::{MissionParams, ReserveCruise, ReserveSpeed};
-use super::quadrature::Tolerance;
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
 use crate::physics::rotor::OperatingPoint;
@@ -323,11 +322,7 @@ fn fly_mission(
         (false, false) => Keep::Totals,
     };
     let stepping = if settings.steps_by_tolerance(params) {
-        Stepping::Tolerance(Tolerance {
-            relative: params.tolerance,
-            max_dt: params.max_dt_s,
-            resolution: params.limit_resolution_s,
-        })
+        Stepping::Tolerance(params.stepping_tolerance())
     } else {
         Stepping::Fixed(params.dt_s)
     };
@@ -476,10 +471,12 @@ impl Common<'_> {
             status,
             reason,
             // An energy rule flies no reserve on the pack: that mission has no pack state.
-            pack: self
-                .pack
-                .filter(|_| mi == 0 || !matches!(reserve, ReserveCruise::EnergyLeft(_)))
-                .map(|p| p.summaries[mi]),
+            pack: self.pack.filter(|_| mi == 0 || !matches!(reserve, ReserveCruise::EnergyLeft(_))).map(|p| {
+                // A pack that cannot fly the mission has no landing charge (its pass ran on
+                // past the limit: the charge it reached is no state of the cells).
+                let s = p.summaries[mi];
+                super::pack::PackSummary { landing_soc: if p.feasible { s.landing_soc } else { f64::NAN }, ..s }
+            }),
             battery_range: self.pack.filter(|_| mi == 0).map(|p| p.cruise_s * self.budget.v),
             binding: self.pack.and_then(|p| p.binding.clone()),
             reserve_rule: self.params.reserve_rule.describe(self.params.reserve_range_fraction),

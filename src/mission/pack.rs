@@ -10,6 +10,9 @@ use crate::vocab::SegmentKind;
 
 /// Longest step of the pack's integration through a steady cruise, s.
 const CRUISE_STEP_S: f64 = 10.0;
+/// Most steps through one steady cruise: beyond 1e6 s (11.6 days) of cruise the steps lengthen
+/// instead, so that no pack, however large, makes a pass take longer than this many steps.
+pub const MAX_CRUISE_STEPS: f64 = 100_000.0;
 
 /// The pack over one mission.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -156,7 +159,7 @@ fn pass(
                     _ => (reserve.duration(cruise_s), 0.0),
                 };
                 let p = tr.power[0] / eta;
-                let n = (duration / CRUISE_STEP_S).ceil().max(1.0) as usize;
+                let n = (duration / CRUISE_STEP_S).ceil().clamp(1.0, MAX_CRUISE_STEPS) as usize;
                 let h = duration / n as f64;
                 // Two rows, as the traces hold a steady cruise: its start and its end.
                 let mut a = pack.solve_at(&st, p);

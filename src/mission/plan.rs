@@ -3,7 +3,7 @@
 //! flying them is `fly`'s job.
 
 use super::trajectory::Profile;
-use crate::vocab::{Landing, Mission, SegmentKind};
+use crate::vocab::{Landing, Mission, Num, SegmentKind};
 use serde::{Deserialize, Serialize};
 
 /// How the pitch attitude is set in a segment.
@@ -69,6 +69,40 @@ impl Default for ReserveRule {
             km: 20.0,
             energy_fraction: 0.2,
         }
+    }
+}
+
+impl ReserveKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            ReserveKind::Paper => "paper",
+            ReserveKind::Time => "time",
+            ReserveKind::Distance => "distance",
+            ReserveKind::Energy => "energy",
+        }
+    }
+
+    /// The rule a `[reserve]` field sizes (`minutes`, `km`, `energy_fraction`), if it is one of them.
+    pub fn of_field(field: &str) -> Option<ReserveKind> {
+        match field {
+            "minutes" => Some(ReserveKind::Time),
+            "km" => Some(ReserveKind::Distance),
+            "energy_fraction" => Some(ReserveKind::Energy),
+            _ => None,
+        }
+    }
+
+    /// Why a `[reserve]` field means nothing under this rule (None: it applies).
+    pub fn ignores(self, field: &str) -> Option<String> {
+        let wants = ReserveKind::of_field(field)?;
+        (wants != self).then(|| {
+            format!(
+                "sizes the {} rule's reserve, but the rule is {:?}: it would be ignored (set rule = {:?}, or remove it)",
+                wants.name(),
+                self.name(),
+                wants.name()
+            )
+        })
     }
 }
 
@@ -250,6 +284,16 @@ impl Default for MissionParams {
 }
 
 impl MissionParams {
+    /// How a segment is stepped when flown to `tolerance`.
+    pub fn stepping_tolerance(&self) -> super::quadrature::Tolerance {
+        super::quadrature::Tolerance {
+            relative: self.tolerance,
+            max_dt: self.max_dt_s,
+            resolution: self.limit_resolution_s,
+            fixed_dt: self.dt_s,
+        }
+    }
+
     /// The cruise speed of a mission, m/s.
     pub fn speed(&self, mission: Mission) -> f64 {
         match mission {
@@ -271,7 +315,7 @@ impl MissionParams {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err((name.to_string(), format!("must be a positive finite number, got {v}")))
+                Err((name.to_string(), format!("must be a positive finite number, got {}", Num(v))))
             }
         };
         positive("cruise_speed_mps", self.cruise_speed_mps)?;
@@ -294,12 +338,12 @@ impl MissionParams {
         positive("hover_altitude_m", self.hover_altitude_m)?;
         positive("dt_s", self.dt_s)?;
         if self.dt_s < 1e-4 {
-            return Err(("dt_s".into(), format!("must be at least 1e-4 s (a 10 kHz step), got {}", self.dt_s)));
+            return Err(("dt_s".into(), format!("must be at least 1e-4 s (a 10 kHz step), got {}", Num(self.dt_s))));
         }
         if !(self.tolerance.is_finite() && (0.0..=0.01).contains(&self.tolerance)) {
             return Err((
                 "tolerance".into(),
-                format!("must be within [0, 0.01] (0: fixed steps), got {}", self.tolerance),
+                format!("must be within [0, 0.01] (0: fixed steps), got {}", Num(self.tolerance)),
             ));
         }
         positive("max_dt_s", self.max_dt_s)?;
@@ -307,7 +351,11 @@ impl MissionParams {
         if self.limit_resolution_s < 1e-4 || self.limit_resolution_s > self.max_dt_s {
             return Err((
                 "limit_resolution_s".into(),
-                format!("must be within [1e-4 s, max_dt_s = {} s], got {}", self.max_dt_s, self.limit_resolution_s),
+                format!(
+                    "must be within [1e-4 s, max_dt_s = {} s], got {}",
+                    Num(self.max_dt_s),
+                    Num(self.limit_resolution_s)
+                ),
             ));
         }
         positive("non_vertical_sink_mps", self.non_vertical_sink_mps)?;
@@ -317,15 +365,18 @@ impl MissionParams {
         }
         let r = &self.reserve_rule;
         if !(r.minutes.is_finite() && r.minutes >= 0.0 && r.minutes <= 600.0) {
-            return Err(("reserve_rule.minutes".into(), format!("must be within [0, 600] min, got {}", r.minutes)));
+            return Err((
+                "reserve_rule.minutes".into(),
+                format!("must be within [0, 600] min, got {}", Num(r.minutes)),
+            ));
         }
         if !(r.km.is_finite() && r.km >= 0.0 && r.km <= 2000.0) {
-            return Err(("reserve_rule.km".into(), format!("must be within [0, 2000] km, got {}", r.km)));
+            return Err(("reserve_rule.km".into(), format!("must be within [0, 2000] km, got {}", Num(r.km))));
         }
         if !(r.energy_fraction.is_finite() && (0.0..0.95).contains(&r.energy_fraction)) {
             return Err((
                 "reserve_rule.energy_fraction".into(),
-                format!("must be within [0, 0.95), got {}", r.energy_fraction),
+                format!("must be within [0, 0.95), got {}", Num(r.energy_fraction)),
             ));
         }
         for (leg, l) in [("main", &self.main), ("reserve", &self.reserve)] {

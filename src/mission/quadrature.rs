@@ -14,6 +14,23 @@ pub struct Tolerance {
     /// Where a flag changes (a limit, the vortex ring), steps are halved down to this, s: the
     /// first failing instant is known to within it.
     pub resolution: f64,
+    /// The fixed step the tolerance stands in for, s: a segment never takes more instants than
+    /// steps of this length would (`max_points`), however small `relative` or `resolution`.
+    pub fixed_dt: f64,
+}
+
+/// First panels of a segment of `duration` s (each `max_dt` long or less).
+fn first_panels(duration: f64, tol: &Tolerance) -> usize {
+    (duration / tol.max_dt.max(tol.resolution) - 1e-9).ceil().max(1.0) as usize
+}
+
+/// Most instants `integrate` evaluates over a segment of `duration` s: what fixed steps of
+/// `fixed_dt` take, or the first panels' own where more. Past it, panels are accepted as they
+/// stand (their error estimates still summed), so memory and time are bounded by what the
+/// fixed-step run would need, which the memory estimate counts.
+pub fn max_points(duration: f64, tol: &Tolerance) -> usize {
+    let fixed = (duration / tol.fixed_dt).ceil().min(1e12) as usize + 1;
+    fixed.max(4 * first_panels(duration, tol) + 1)
 }
 
 /// One evaluated instant of a segment.
@@ -61,6 +78,8 @@ struct Scales<'e, F: Fn(f64) -> Point> {
     power_tol: f64,
     peak: f64,
     resolution: f64,
+    /// `max_points`.
+    cap: usize,
 }
 
 /// Integrates `eval` over [0, duration] to `tol`. Each panel [a, b] is split in two and the two
@@ -71,17 +90,26 @@ struct Scales<'e, F: Fn(f64) -> Point> {
 /// no flag changes across it nor a rotor comes within 2 % of its thrust limit or motor rating,
 /// unless the panel is already `resolution` short.
 pub fn integrate(eval: impl Fn(f64) -> Point, duration: f64, tol: Tolerance) -> Integrated {
-    let panels = (duration / tol.max_dt.max(tol.resolution) - 1e-9).ceil().max(1.0) as usize;
+    let panels = first_panels(duration, &tol);
     let grid: Vec<Point> = (0..=2 * panels).map(|i| eval(duration * i as f64 / (2 * panels) as f64)).collect();
     // Scales of the error shares, from the first panels.
     let first_energy: f64 = (0..panels).map(|k| simpson(&grid[2 * k], &grid[2 * k + 1], &grid[2 * k + 2]).0).sum();
     let peak = grid.iter().map(|p| p.power.abs()).fold(0.0f64, f64::max);
     let energy_tol = tol.relative * first_energy.abs().max(peak * duration * 1e-3);
-    let scales = Scales { eval: &eval, power_tol: tol.relative * peak.max(1.0), peak, resolution: tol.resolution };
+    let scales = Scales {
+        eval: &eval,
+        power_tol: tol.relative * peak.max(1.0),
+        peak,
+        resolution: tol.resolution,
+        cap: max_points(duration, &tol),
+    };
     let mut out = Integrated { points: vec![grid[0]], ..Integrated::default() };
     for k in 0..panels {
         let (a, m, b) = (grid[2 * k], grid[2 * k + 1], grid[2 * k + 2]);
-        let (e, d, err) = panel(&scales, a, m, b, simpson(&a, &m, &b), energy_tol / panels as f64, &mut out.points);
+        // Room for the panels after this one: four instants each at the least.
+        let reserve = 4 * (panels - 1 - k);
+        let (e, d, err) =
+            panel(&scales, a, m, b, simpson(&a, &m, &b), energy_tol / panels as f64, &mut out.points, reserve);
         out.energy += e;
         out.distance += d;
         out.energy_error += err;
@@ -90,7 +118,9 @@ pub fn integrate(eval: impl Fn(f64) -> Point, duration: f64, tol: Tolerance) -> 
 }
 
 /// Refines [a, b] (midpoint m, Simpson sums `whole`) to `eps`; pushes the points after a in
-/// time order; returns (energy, distance, estimated energy error).
+/// time order; returns (energy, distance, estimated energy error). `reserve` instants must
+/// still fit under the cap after this panel's (those of the panels pending after it).
+#[allow(clippy::too_many_arguments)]
 fn panel<F: Fn(f64) -> Point>(
     c: &Scales<F>,
     a: Point,
@@ -99,6 +129,7 @@ fn panel<F: Fn(f64) -> Point>(
     whole: (f64, f64),
     eps: f64,
     out: &mut Vec<Point>,
+    reserve: usize,
 ) -> (f64, f64, f64) {
     let l = (c.eval)(0.5 * (a.t + m.t));
     let r = (c.eval)(0.5 * (m.t + b.t));
@@ -110,7 +141,8 @@ fn panel<F: Fn(f64) -> Point>(
     let five = [&a, &l, &m, &r, &b];
     let flags_change = five.iter().any(|p| p.flags != a.flags);
     let near_limit = five.iter().any(|p| p.limit_ratio > 0.98) && five.iter().any(|p| p.limit_ratio <= 1.0);
-    let short = b.t - a.t <= 2.0 * c.resolution;
+    // Split, the panel takes at least 8 instants instead of 4: past the cap it is not.
+    let short = b.t - a.t <= 2.0 * c.resolution || out.len() + 8 + reserve > c.cap;
     // The parabola's misfit at the quarter points, within the tolerance x the peak power where
     // the power comes near the peak (so the peak is sampled as finely as it bends); elsewhere
     // only its integral over the panel, a bound of Simpson's difference that no cancellation can
@@ -129,8 +161,8 @@ fn panel<F: Fn(f64) -> Point>(
         let err = diff.0.abs().max(misfit) / if accurate { 15.0 } else { 2.0 };
         return (left.0 + right.0 + diff.0 / 15.0, left.1 + right.1 + diff.1 / 15.0, err);
     }
-    let one = panel(c, a, l, m, left, 0.5 * eps, out);
-    let two = panel(c, m, r, b, right, 0.5 * eps, out);
+    let one = panel(c, a, l, m, left, 0.5 * eps, out, reserve + 4);
+    let two = panel(c, m, r, b, right, 0.5 * eps, out, reserve);
     (one.0 + two.0, one.1 + two.1, one.2 + two.2)
 }
 
@@ -138,7 +170,7 @@ fn panel<F: Fn(f64) -> Point>(
 mod tests {
     use super::*;
 
-    const TOL: Tolerance = Tolerance { relative: 1e-6, max_dt: 10.0, resolution: 0.01 };
+    const TOL: Tolerance = Tolerance { relative: 1e-6, max_dt: 10.0, resolution: 0.01, fixed_dt: 1e-3 };
 
     fn point(t: f64, power: f64, flags: u32) -> Point {
         Point { t, power, vx: 2.0 * t, flags, limit_ratio: 0.0 }
@@ -191,5 +223,22 @@ mod tests {
         assert!(first >= 7.3 && first - last_clear <= 2.0 * TOL.resolution + 1e-12, "{last_clear} .. {first}");
         // A constant power is integrated exactly, flagged or not.
         assert!((q.energy - 20_000.0).abs() < 1e-6, "{}", q.energy);
+    }
+
+    #[test]
+    fn no_tolerance_takes_more_instants_than_the_fixed_steps() {
+        // A flag that flips every 0.37 ms asks for the resolution everywhere: at 1e-4 s over
+        // 100 s that would be 4 x 10^6 instants. Capped at what 0.1 s steps take, 1,001.
+        let tol = Tolerance { relative: 1e-30, max_dt: 10.0, resolution: 1e-4, fixed_dt: 0.1 };
+        let flips = |t: f64| ((t * 1000.0 * std::f64::consts::E).floor() as u32) % 2;
+        let q = integrate(|t| point(t, 1000.0 + t, flips(t)), 100.0, tol);
+        assert_eq!(max_points(100.0, &tol), 1001);
+        assert!(q.points.len() <= 1001 && q.points.len() > 900, "{}", q.points.len());
+        assert!(q.points.windows(2).all(|w| w[0].t < w[1].t), "time order");
+        // The power is linear: every panel's Simpson sum is exact, refined or not.
+        assert!((q.energy - (1000.0 * 100.0 + 5000.0)).abs() < 1e-6, "{}", q.energy);
+        // The first panels alone may be more than the fixed steps: then they are the cap.
+        let coarse = Tolerance { fixed_dt: 50.0, ..tol };
+        assert_eq!(max_points(100.0, &coarse), 4 * 10 + 1);
     }
 }

@@ -129,6 +129,16 @@ impl Recording {
         Ok(ids)
     }
 
+    /// Writes out what the recording holds so far (a full disk shows here, before the run's
+    /// outputs are replaced).
+    pub fn flush(&mut self) -> Result<(), String> {
+        #[cfg(feature = "rerun")]
+        if let Some(r) = self.recorder.as_mut() {
+            r.flush()?;
+        }
+        Ok(())
+    }
+
     /// Closes the recording and moves it into place: (its path, entities, rows), None without one.
     pub fn finish(self) -> Result<Option<(PathBuf, usize, usize)>, String> {
         #[cfg(feature = "rerun")]
@@ -192,6 +202,10 @@ mod rrd {
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             }
+            // A recording killed by kill -9 left its temporary file: gone once its owner is.
+            crate::output::write::atomic::clear_dead_temporaries(
+                path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")),
+            );
             // No RRD footer: to write one the encoder keeps every chunk's metadata for the life of the
             // sink, which is what made memory grow with the cases recorded. The file is still valid
             // RRD; `rerun rrd optimize` adds the footer (its manifest speeds random access).
@@ -270,6 +284,11 @@ mod rrd {
             // Written by the SDK's threads while the next chunk is computed; `add` waits for it.
             self.stream().flush_async().map_err(err)?;
             Ok(())
+        }
+
+        /// Writes out what has been logged.
+        pub fn flush(&mut self) -> Result<(), String> {
+            self.stream().flush_blocking().map_err(err)
         }
 
         /// Flushes and closes the recording and moves it into place.

@@ -5,6 +5,7 @@
 
 use super::{variants, Plan};
 use crate::mission::plan::MissionParams;
+use crate::mission::quadrature::max_points;
 use crate::vocab::{Landing, Mission, SegmentKind};
 use std::collections::BTreeSet;
 
@@ -88,13 +89,19 @@ pub fn plan_bytes(cases: u64) -> u64 {
 }
 
 /// Time steps one aircraft flies in a case: every segment but cruise at `dt_s`, cruise as one
-/// steady step, main and reserve, for each landing.
+/// steady step, main and reserve, for each landing. Flown to a tolerance, a segment takes at
+/// most as many instants (`quadrature::max_points`), whatever the tolerance and resolution.
 pub fn steps(params: &MissionParams, landings: &[Landing]) -> u64 {
+    let tol = params.stepping_tolerance();
     let mut n = 0.0;
     for &landing in landings {
         for mission in [Mission::Main, Mission::Reserve] {
             for s in params.plan(mission, landing) {
-                n += if s.kind == SegmentKind::Cruise { 1.0 } else { (s.duration / params.dt_s).ceil() + 1.0 };
+                n += match s.kind {
+                    SegmentKind::Cruise => 1.0,
+                    _ if params.tolerance > 0.0 => max_points(s.duration, &tol) as f64,
+                    _ => (s.duration / params.dt_s).ceil() + 1.0,
+                };
             }
         }
     }
@@ -222,6 +229,41 @@ pub fn machine_memory() -> Option<u64> {
         (Some(m), Some(c)) => Some(m.min(c)),
         (m, c) => m.or(c),
     }
+}
+
+/// Address space the C library reserves per thread: a malloc arena (64 MiB on 64-bit glibc)
+/// and a stack (8 MiB at most).
+const THREAD_RESERVE_BYTES: u64 = 72 << 20;
+
+/// The room this process's own limits leave it (`ulimit -v`: RLIMIT_AS against its mapped size;
+/// `ulimit -d`: RLIMIT_DATA against its data size), less what `threads` threads reserve, with a
+/// fifth kept for fragmentation: (bytes, which limit). None where neither is set. An
+/// allocation past such a limit aborts the process, so the run must stay under it.
+pub fn rlimit_room(threads: usize) -> Option<(u64, &'static str)> {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let kb = |key: &str| {
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix(key))
+            .and_then(|v| v.split_whitespace().next())
+            .and_then(|v| v.parse::<u64>().ok())
+            .map_or(0, |k| k * 1024)
+    };
+    let limit = |resource| {
+        let mut r = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+        // SAFETY: getrlimit writes the struct it is given and nothing else.
+        let ok = unsafe { libc::getrlimit(resource, &mut r) } == 0;
+        (ok && r.rlim_cur != libc::RLIM_INFINITY).then_some(r.rlim_cur)
+    };
+    let reserve = (threads as u64 + 8) * THREAD_RESERVE_BYTES;
+    let room = |limit: u64, used: u64| limit.saturating_sub(used).saturating_sub(reserve) / 5 * 4;
+    [
+        limit(libc::RLIMIT_AS).map(|l| (room(l, kb("VmSize:")), "the address-space limit (ulimit -v)")),
+        limit(libc::RLIMIT_DATA).map(|l| (room(l, kb("VmData:")), "the data-size limit (ulimit -d)")),
+    ]
+    .into_iter()
+    .flatten()
+    .min_by_key(|r| r.0)
 }
 
 /// The default limit: half of the machine's (or container's) memory; 4 GB where unknown.

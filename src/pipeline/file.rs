@@ -112,14 +112,14 @@ impl ReserveSpec {
     pub fn apply(
         &self,
         base: crate::mission::plan::ReserveRule,
-    ) -> Result<(crate::mission::plan::ReserveRule, Option<String>), String> {
+    ) -> Result<(crate::mission::plan::ReserveRule, Option<String>), (String, String)> {
         use crate::mission::plan::ReserveKind;
         let mut rule = base;
         let mut label = None;
         if let Some(name) = &self.preset {
             let Some(&(_, minutes, what)) = RESERVE_PRESETS.iter().find(|p| p.0 == name) else {
                 let names: Vec<&str> = RESERVE_PRESETS.iter().map(|p| p.0).collect();
-                return Err(format!("{name:?}: not a preset; one of {}", names.join(", ")));
+                return Err(("preset".into(), format!("{name:?}: not a preset; one of {}", names.join(", "))));
             };
             rule.rule = if name == "paper" { ReserveKind::Paper } else { ReserveKind::Time };
             rule.minutes = if name == "paper" { rule.minutes } else { minutes };
@@ -147,6 +147,16 @@ impl ReserveSpec {
         if let Some(e) = self.energy_fraction {
             rule.energy_fraction = e;
             label = None;
+        }
+        // A field of another rule than the one flown would be silently ignored.
+        for (field, given) in [
+            ("minutes", self.minutes.is_some()),
+            ("km", self.km.is_some()),
+            ("energy_fraction", self.energy_fraction.is_some()),
+        ] {
+            if let Some(why) = rule.rule.ignores(field).filter(|_| given) {
+                return Err((field.to_string(), why));
+            }
         }
         Ok((rule, label))
     }
@@ -200,10 +210,49 @@ impl PipelineSpec {
     /// What a pipeline file's table says (the study's keys taken out: `study::load`); errors
     /// name the file and the field.
     pub fn from_table(path: &Path, table: toml::Table) -> Result<Self, PipelineError> {
-        crate::catalog::from_toml(toml::Value::Table(table)).map_err(|(field, reason)| PipelineError {
-            file: path.display().to_string(),
-            field,
-            reason,
-        })
+        let error = |(field, reason)| PipelineError { file: path.display().to_string(), field, reason };
+        if let Some(e) = unquoted_path(&table) {
+            return Err(error(e));
+        }
+        crate::catalog::from_toml(toml::Value::Table(table)).map_err(error)
     }
+}
+
+/// A parameter path written as an unquoted dotted key (`mission.dt_s = [...]`), which TOML reads
+/// as nested tables: the field, and the key quoted as it must be written.
+fn unquoted_path(table: &toml::Table) -> Option<(String, String)> {
+    // The first path of nested keys down to a value that is not a table.
+    fn leaf(prefix: &str, v: &toml::Value) -> String {
+        match v.as_table().and_then(|t| t.iter().next()) {
+            Some((k, inner)) => leaf(&format!("{prefix}.{k}"), inner),
+            None => prefix.to_string(),
+        }
+    }
+    let hint = |field: String, key: &str, v: &toml::Value| {
+        let path = leaf(key, v);
+        let reason = format!(
+            "is a table: TOML reads an unquoted dotted key as nested tables; quote the parameter path: \"{path}\" = ..."
+        );
+        Some((field, reason))
+    };
+    let sweeps = table.get("sweep").and_then(|s| s.as_array()).into_iter().flatten();
+    for (i, s) in sweeps.enumerate() {
+        let params = s.get("parameters").and_then(|p| p.as_table()).into_iter().flatten();
+        for (k, v) in params {
+            // A range is a table of its own: `{ from, to, step }`.
+            let range = ["from", "to", "step", "count"].iter().any(|r| v.get(r).is_some());
+            if v.is_table() && !range {
+                return hint(format!("sweep[{i}].parameters.{k}"), k, v);
+            }
+        }
+    }
+    let overrides = table.get("overrides").and_then(|o| o.as_table()).into_iter().flatten();
+    for (pat, o) in overrides {
+        for (k, v) in o.as_table().into_iter().flatten() {
+            if v.is_table() {
+                return hint(format!("overrides.{pat}.{k}"), k, v);
+            }
+        }
+    }
+    None
 }

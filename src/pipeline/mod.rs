@@ -148,7 +148,8 @@ pub struct Plan {
     pub reserve_label: Option<String>,
 }
 
-fn hex(bytes: &[u8]) -> String {
+/// The SHA-256 of some bytes, in hex.
+pub fn hex(bytes: &[u8]) -> String {
     Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
 
@@ -173,7 +174,7 @@ impl Plan {
         let err = |field: &str, reason: String| PipelineError { file: file.clone(), field: field.into(), reason };
         let mut spec = PipelineSpec::from_table(path, table)?;
         let (rule, reserve_label) =
-            spec.reserve.apply(spec.mission.reserve_rule).map_err(|r| err("reserve.preset", r))?;
+            spec.reserve.apply(spec.mission.reserve_rule).map_err(|(f, r)| err(&format!("reserve.{f}"), r))?;
         spec.mission.reserve_rule = rule;
         // A rule's field is written in `[reserve]`: named there.
         let field = |f: &str| match f.strip_prefix("reserve_rule.") {
@@ -262,7 +263,7 @@ impl Plan {
             return Err((
                 "sweep".into(),
                 format!(
-                    "{total} cases would take about {} to hold; the limit is {} (raise it with --max-memory-gb)",
+                    "{total} cases would take about {} to hold; the limit is {} (raise it with --max-memory-gb, where no ulimit binds)",
                     budget::gb(bytes),
                     budget::gb(memory)
                 ),
@@ -281,6 +282,25 @@ impl Plan {
         }
         if let Some(pat) = spec.landing_overrides.keys().find(|p| unmatched(p)) {
             return Err((format!("landing_overrides.{pat}"), "matches no aircraft of the run".into()));
+        }
+        // A swept or overridden field of a reserve rule the run does not fly would be ignored.
+        let base = spec.mission.reserve_rule.rule;
+        let ignored = |paths: &mut dyn Iterator<Item = &String>, sets_rule: bool| {
+            paths.filter(|_| !sets_rule).find_map(|p| {
+                let why = base.ignores(p.strip_prefix("reserve.")?)?;
+                Some((p.clone(), why))
+            })
+        };
+        for (i, s) in spec.sweep.iter().enumerate() {
+            let sets_rule = s.parameters.contains_key("reserve.rule");
+            if let Some((p, why)) = ignored(&mut s.parameters.keys(), sets_rule) {
+                return Err((format!("sweep[{i}].parameters.{p}"), why));
+            }
+        }
+        for (pat, o) in &spec.overrides {
+            if let Some((p, why)) = ignored(&mut o.keys(), o.contains_key("reserve.rule")) {
+                return Err((format!("overrides.{pat}.{p}"), why));
+            }
         }
         for (i, s) in spec.sweep.iter().enumerate() {
             if let Some(pat) = s.aircraft.iter().flatten().find(|p| unmatched(p)) {
@@ -410,13 +430,20 @@ impl Plan {
         let entry = &self.aircraft[case.aircraft];
         let mut table = entry.table.clone().map_err(|e| e.to_string())?;
         let mut params = self.params;
-        for (p, v) in &self.assignments(case) {
+        let assigned = self.assignments(case);
+        for (p, v) in &assigned {
             if variants::is_mission(p) {
                 params = variants::set_mission(&params, p, v)
                     .map_err(|r| format!("{}: {p} = {v}: {r}", self.path.display()))?;
             } else {
                 variants::set_aircraft(&mut table, p, v).map_err(|r| format!("{}: {p}: {r}", entry.path.display()))?;
             }
+        }
+        // Where a case's rule is not the one a swept reserve field sizes, the value would be ignored.
+        if let Some((p, why)) =
+            assigned.iter().find_map(|(p, _)| Some((p, params.reserve_rule.rule.ignores(p.strip_prefix("reserve.")?)?)))
+        {
+            return Err(format!("{}: {p}: {why}", self.path.display()));
         }
         let aircraft = catalog::from_table(&entry.path, table).map_err(|e| e.to_string())?;
         Ok((aircraft, params))

@@ -288,7 +288,7 @@ fn set_in(table: &mut toml::Table, parts: &[&str], value: &Param) -> Result<(), 
             toml::Value::Integer(value as i64)
         }
         Some(toml::Value::Integer(_)) if INTEGER_FIELDS.contains(last) => {
-            return Err(format!("{last} takes an integer, got {value}"));
+            return Err(format!("{last} takes an integer, got {}", crate::vocab::Num(value)));
         }
         Some(toml::Value::Integer(_)) => toml::Value::Float(value),
         Some(toml::Value::Float(_)) | None => toml::Value::Float(value),

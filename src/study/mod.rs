@@ -75,6 +75,20 @@ pub trait Study: Sync + Sized {
     /// Consolidates a finished run's folder (every shard's parts) into the study's tables, and
     /// returns a table for the terminal.
     fn consolidate(dir: &Path) -> Result<String, String>;
+
+    /// The numeric columns of the fleet table that a recording may rank cases by
+    /// (`--rerun-select best:N:COLUMN`): its summary's, and with segments each one's energy
+    /// share (the consolidation's join). Known before anything is flown: a table's schema never
+    /// depends on its rows.
+    fn ranks_by(&self, plan: &Plan) -> Vec<String> {
+        let tables = self.tables(plan, &[]);
+        let mut names: Vec<String> =
+            tables.iter().filter(|(k, _)| *k == "summary").flat_map(|(_, c)| c.numeric_names()).collect();
+        if tables.iter().any(|(k, _)| *k == "segments") {
+            names.extend(crate::vocab::SegmentKind::ALL.iter().map(|k| format!("{}_energy_share", k.name())));
+        }
+        names
+    }
 }
 
 /// Something done with each study type (`each`).

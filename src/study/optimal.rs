@@ -87,7 +87,7 @@ impl OptimalSpec {
             ("max_vertical_speed_mps", self.max_vertical_speed_mps, 100.0),
         ] {
             if !(v.is_finite() && v > 0.0 && v <= hi) {
-                return Err((field.into(), format!("must be within (0, {hi}], got {v}")));
+                return Err((field.into(), format!("must be within (0, {hi}], got {}", crate::vocab::Num(v))));
             }
         }
         if !(20..=100_000).contains(&self.max_evaluations) {
@@ -395,6 +395,26 @@ impl Study for Optimal {
         Ok(Optimal { spec })
     }
 
+    /// The study shapes the vertical-landing descent (Eq. 27's coefficients): a pipeline that
+    /// names the non-vertical landing (Eqs. 34-35, which has none) is refused, not flown vertical.
+    fn check(&self, plan: &Plan, _cases: usize) -> Result<(), String> {
+        use crate::pipeline::file::LandingChoice;
+        let named = |c: LandingChoice| matches!(c, LandingChoice::NonVertical | LandingChoice::Both);
+        let field = if named(plan.landing) {
+            Some("landing".to_string())
+        } else {
+            plan.landing_overrides.iter().find(|(_, c)| named(*c)).map(|(p, _)| format!("landing_overrides.{p}"))
+        };
+        match field {
+            Some(f) => Err(format!(
+                "{}: {f}: the optimal-transition study shapes the vertical-landing descent (Eq. 27); the \
+                 non-vertical landing (Eqs. 34-35) has no coefficients to search: set it to \"vertical\" (or leave it out)",
+                plan.path.display()
+            )),
+            None => Ok(()),
+        }
+    }
+
     fn evaluate(&self, plan: &Plan, case: &Case) -> Optimum {
         let spec = &self.spec;
         let result = super::resolved(plan, case).map(|(aircraft, params)| {
@@ -477,8 +497,17 @@ impl Study for Optimal {
 
     fn finish(&self, plan: &Plan, dir: &Path, kept: &[Optimum]) -> Result<Option<String>, String> {
         if plan.outputs.plots {
-            if let Some((o, f)) = kept.iter().find_map(|o| o.result.as_ref().ok().map(|f| (o, f))) {
-                figures(&dir.join("plots"), &o.aircraft_id, f)?;
+            // The first case that flew of each aircraft, a row of panels each.
+            let mut shown: Vec<(&str, &OptimumFlown)> = Vec::new();
+            for o in kept {
+                if let Ok(f) = &o.result {
+                    if !shown.iter().any(|(id, _)| *id == o.aircraft_id) && shown.len() < FIGURE_AIRCRAFT {
+                        shown.push((&o.aircraft_id, f));
+                    }
+                }
+            }
+            if !shown.is_empty() {
+                figures(&dir.join("plots"), &shown)?;
             }
         }
         Ok(None)
@@ -496,10 +525,25 @@ fn objective_name(o: Objective) -> &'static str {
     }
 }
 
-/// The optimal and Table 5's transitions side by side: altitude, speed and drawn power in time.
-fn figures(dir: &Path, id: &str, f: &OptimumFlown) -> Result<(), String> {
-    use crate::output::present::plots::{figure, Panel, Series};
+/// Aircraft in the figure, at most (a row of six panels each).
+const FIGURE_AIRCRAFT: usize = 8;
+
+/// The optimal and Table 5's transitions side by side, a row per aircraft: altitude, speed and
+/// drawn power in time, climb then descent.
+fn figures(dir: &Path, shown: &[(&str, &OptimumFlown)]) -> Result<(), String> {
+    use crate::output::present::plots::figure;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut panels = Vec::new();
+    for (id, f) in shown {
+        panels.extend(aircraft_panels(id, f));
+    }
+    let title = "optimal transitions against Table 5's (a row per aircraft)";
+    figure(&dir.join("optimal_transition.png"), title, &panels, 6)
+}
+
+/// One aircraft's six panels.
+fn aircraft_panels(id: &str, f: &OptimumFlown) -> Vec<crate::output::present::plots::Panel> {
+    use crate::output::present::plots::{Panel, Series};
     let mut panels = Vec::new();
     for (which, paper, best) in &f.traces {
         let name = match which {
@@ -512,11 +556,11 @@ fn figures(dir: &Path, id: &str, f: &OptimumFlown) -> Result<(), String> {
                 Series { name: "optimal".into(), points: best.iter().map(|p| (p[0], p[k] * scale)).collect() },
             ]
         };
-        panels.push(Panel::new(&format!("{name}: altitude"), "time, s", "altitude, m", s(1, 1.0)));
-        panels.push(Panel::new(&format!("{name}: speed"), "time, s", "horizontal speed, m/s", s(2, 1.0)));
-        panels.push(Panel::new(&format!("{name}: power"), "time, s", "drawn power, kW", s(3, 1e-3)));
+        panels.push(Panel::new(&format!("{id}, {name}: altitude"), "time, s", "altitude, m", s(1, 1.0)));
+        panels.push(Panel::new(&format!("{id}, {name}: speed"), "time, s", "horizontal speed, m/s", s(2, 1.0)));
+        panels.push(Panel::new(&format!("{id}, {name}: power"), "time, s", "drawn power, kW", s(3, 1e-3)));
     }
-    figure(&dir.join("optimal_transition.png"), &format!("{id}: optimal transitions against Table 5's"), &panels, 3)
+    panels
 }
 
 /// `optimal.parquet` from a finished folder, and a table of the savings.

@@ -225,6 +225,11 @@ pub fn run(
         }
     };
     let (mb, mn) = (first(base_dir)?, first(new_dir)?);
+    check_out(out)?;
+    // The comparison also goes into NEW's report: both places writable, or nothing is written.
+    for dir in [new_dir, out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))] {
+        writable(dir)?;
+    }
     let inputs = inputs(&mb, &mn);
     if let (Some(d), false) = (&inputs.settings_differ, allow_settings) {
         return Err(format!("the runs' settings differ ({d}): their numbers are not comparable; pass --allow-settings-change to compare anyway"));
@@ -303,6 +308,51 @@ pub fn run(
     Ok(Report { text: s, alert: !regressions.is_empty() || over > 0 })
 }
 
+/// The metadata key that marks a comparison's table (so that `--out` replaces only those).
+const TABLE_KEY: &str = "evtol.table";
+
+/// `--out` may name a new file, or a comparison evtol wrote: never another file.
+fn check_out(out: &Path) -> Result<(), String> {
+    let shown = out.display();
+    if out.extension().is_none_or(|x| x != "parquet") {
+        return Err(format!("--out {shown}: the comparison is a Parquet table: give a file name ending in .parquet"));
+    }
+    match std::fs::metadata(out) {
+        Err(_) => Ok(()),
+        Ok(m) if m.is_dir() => Err(format!("--out {shown}: is a folder; give a file name ending in .parquet")),
+        Ok(_) => {
+            // Marked as a comparison, or (written before the mark) an evtol table named as one.
+            let named = out.file_name().is_some_and(|n| n == "compare.parquet");
+            let ours = crate::output::write::manifest::metadata_of(out).is_some_and(|kv| {
+                kv.iter().any(|(k, v)| k == TABLE_KEY && v == "compare")
+                    || (named
+                        && !kv.iter().any(|(k, _)| k == TABLE_KEY)
+                        && kv.iter().any(|(k, _)| k == "evtol.version"))
+            });
+            if ours {
+                Ok(())
+            } else {
+                Err(format!(
+                    "--out {shown}: exists and is not a comparison evtol wrote; refusing to replace it \
+                     (choose another name, or remove it)"
+                ))
+            }
+        }
+    }
+}
+
+/// Whether a file can be made in `dir` (a probe made and removed at once).
+fn writable(dir: &Path) -> Result<(), String> {
+    let probe = dir.join(format!(".evtol-probe.tmp-{}", crate::output::write::atomic::token()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(format!("{}: cannot write there ({e}); nothing was written", dir.display())),
+    }
+}
+
 fn write(path: &Path, deltas: &[Delta], new: &Manifest) -> Result<(), String> {
     let mut c = Columns::new();
     c.text("aircraft", deltas.iter().map(|d| Some(d.key.0.as_str())))
@@ -318,5 +368,7 @@ fn write(path: &Path, deltas: &[Delta], new: &Manifest) -> Result<(), String> {
         .text("base_status", deltas.iter().map(|d| d.base_status.as_deref()))
         .text("new_status", deltas.iter().map(|d| d.new_status.as_deref()))
         .boolean("regression", deltas.iter().map(|d| Some(d.regression())));
-    c.write(path, &new.metadata("")).map_err(|e| format!("{}: {e}", path.display()))
+    let mut metadata = new.metadata("");
+    metadata.push((TABLE_KEY.into(), "compare".into()));
+    c.write(path, &metadata).map_err(|e| format!("{}: {e}", path.display()))
 }

@@ -95,6 +95,34 @@ impl Selection {
         out
     }
 
+    /// Checks the selection against the run before anything is flown: every rank's column is
+    /// one of the fleet table's `numeric` columns, and every id or glob matches an aircraft or a
+    /// case of the run (`matches`).
+    pub fn check(&self, numeric: &[String], matches: impl Fn(&glob::Pattern) -> bool) -> Result<(), String> {
+        for p in &self.picks {
+            match p {
+                Pick::Rank { column, .. } if !numeric.contains(column) => {
+                    let near = numeric.iter().find(|c| c.eq_ignore_ascii_case(column));
+                    let hint = match near {
+                        Some(c) => format!("did you mean {c:?}?"),
+                        None => format!("one of {}", numeric.join(", ")),
+                    };
+                    return Err(format!(
+                        "--rerun-select: {column:?} is not a numeric column of fleet.parquet to rank by: {hint}"
+                    ));
+                }
+                Pick::Id(g) => {
+                    let pattern = glob::Pattern::new(g).map_err(|e| format!("--rerun-select {g:?}: {e}"))?;
+                    if !matches(&pattern) {
+                        return Err(format!("--rerun-select: {g:?} matches no aircraft or case of this run"));
+                    }
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
     /// The columns the ranks read.
     pub fn columns(&self) -> Vec<String> {
         let mut v: Vec<String> = Vec::new();

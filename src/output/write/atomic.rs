@@ -42,6 +42,41 @@ pub fn token() -> &'static str {
     })
 }
 
+/// A temporary file a dead process left in `dir` (`.<name>.tmp-<host>-<pid>-<bits>`, from
+/// `write_atomically` or a recording) is removed: one of this host whose process is gone and
+/// that has not changed for a minute, or any untouched for an hour (a kill -9 runs no cleanup).
+pub fn clear_dead_temporaries(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let host = token().rsplitn(3, '-').nth(2).unwrap_or("").to_string();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(owner) = name.strip_prefix('.').and_then(|n| n.rsplit_once(".tmp-")).map(|(_, t)| t) else {
+            continue;
+        };
+        // host-pid-bits, the host possibly holding '-'.
+        let mut parts = owner.rsplitn(3, '-');
+        let (Some(bits), Some(pid), Some(who)) = (parts.next(), parts.next(), parts.next()) else { continue };
+        let Ok(pid) = pid.parse::<i32>() else { continue };
+        if bits.len() != 16 || !bits.chars().all(|c| c.is_ascii_hexdigit()) || owner == token() {
+            continue;
+        }
+        let age = e.metadata().ok().and_then(|m| m.modified().ok()).and_then(|t| t.elapsed().ok());
+        let age = age.map_or(0, |a| a.as_secs());
+        let dead_here = who == host && pid > 0 && !alive(pid) && age >= 60;
+        if (dead_here || age >= 3600) && e.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
+/// Whether a process of this pid namespace is alive (signal 0 reaches it, or it is another
+/// user's).
+fn alive(pid: i32) -> bool {
+    // SAFETY: signal 0 checks for the process only; nothing is sent.
+    let r = unsafe { libc::kill(pid, 0) };
+    r == 0 || std::io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
+}
+
 fn hostname() -> String {
     let mut buf = [0u8; 256];
     // SAFETY: the buffer is valid for its length; gethostname NUL-terminates within it or truncates.

@@ -122,6 +122,11 @@ impl Columns {
     }
 
     /// Rows (the length of the columns).
+    /// The names of the numeric columns.
+    pub fn numeric_names(&self) -> Vec<String> {
+        self.fields.iter().filter(|f| f.data_type().is_numeric()).map(|f| f.name().clone()).collect()
+    }
+
     pub fn rows(&self) -> usize {
         self.data.first().map_or(0, Data::len)
     }

@@ -54,6 +54,10 @@ pub struct Part {
     pub path: String,
     pub rows: u64,
     pub bytes: u64,
+    /// The file's SHA-256 (absent in manifests of earlier versions): a part swapped for another
+    /// of the same size is told apart by it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
 }
 
 impl Manifest {
@@ -210,6 +214,18 @@ pub fn verify_part(dir: &Path, m: &Manifest, part: &Part) -> Result<(), String> 
             part.bytes
         ));
     }
+    if let Some(want) = &part.sha256 {
+        let bytes = std::fs::read(&path).map_err(|e| format!("{shown}: {e}"))?;
+        let have = crate::pipeline::hex(&bytes);
+        if have != *want {
+            return Err(format!(
+                "{shown}: its content is not the part {DIR}/{listed_in} lists (SHA-256 {} where it lists {}): \
+                 replaced or swapped with another part; run the shard again",
+                &have[..12],
+                &want[..want.len().min(12)]
+            ));
+        }
+    }
     let reader = SerializedFileReader::new(file).map_err(|e| format!("{shown}: not a readable Parquet file: {e}"))?;
     let meta = reader.metadata().file_metadata();
     if meta.num_rows() as u64 != part.rows {
@@ -227,4 +243,12 @@ pub fn verify_part(dir: &Path, m: &Manifest, part: &Part) -> Result<(), String> 
         }
     }
     Ok(())
+}
+
+/// A Parquet file's key-value metadata (None: not a readable Parquet file).
+pub fn metadata_of(path: &Path) -> Option<Vec<(String, String)>> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let reader = SerializedFileReader::new(std::fs::File::open(path).ok()?).ok()?;
+    let kv = reader.metadata().file_metadata().key_value_metadata().cloned().unwrap_or_default();
+    Some(kv.into_iter().map(|k| (k.key, k.value.unwrap_or_default())).collect())
 }

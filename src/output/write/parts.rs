@@ -26,7 +26,12 @@ impl PartWriter {
         for part in parts {
             let rel = format!("{}/aircraft={}/{name}", part.kind, part.aircraft);
             super::atomic::write_atomically(&self.dir.join(&rel), |f| std::io::Write::write_all(f, &part.bytes))?;
-            self.written.push(super::manifest::Part { path: rel, rows: part.rows, bytes: part.bytes.len() as u64 });
+            self.written.push(super::manifest::Part {
+                path: rel,
+                rows: part.rows,
+                bytes: part.bytes.len() as u64,
+                sha256: Some(crate::pipeline::hex(&part.bytes)),
+            });
         }
         self.chunk += 1;
         Ok(())

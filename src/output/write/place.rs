@@ -49,6 +49,29 @@ const HEARTBEAT: Duration = Duration::from_secs(30);
 /// not (file systems without them) or may not reach across hosts (NFS mounted `nolock`).
 const HEARTBEAT_AGE: Duration = Duration::from_secs(600);
 
+/// Whether `path` (which may not exist yet) lies in the folder `dir` (absolute, resolved) or is
+/// it: its deepest existing ancestor resolved (symlinks followed), the rest appended.
+pub fn within(path: &Path, dir: &Path) -> bool {
+    let absolute =
+        if path.is_absolute() { path.to_path_buf() } else { std::env::current_dir().unwrap_or_default().join(path) };
+    let mut rest = Vec::new();
+    let mut head = absolute.as_path();
+    let resolved = loop {
+        if let Ok(real) = std::fs::canonicalize(head) {
+            break real;
+        }
+        match (head.file_name(), head.parent()) {
+            (Some(name), Some(parent)) => {
+                rest.push(name.to_os_string());
+                head = parent;
+            }
+            _ => break head.to_path_buf(),
+        }
+    };
+    let full = rest.iter().rev().fold(resolved, |p, n| p.join(n));
+    full.starts_with(dir)
+}
+
 /// Resolves and checks `--out` before a run: returns the folder to write (symlinks followed,
 /// absolute, `.` and `..` resolved), or why it may not be written.
 pub fn resolve_out(out: &Path, force: bool, layout: &Layout) -> Result<PathBuf, String> {
