@@ -5,8 +5,10 @@ server, and checks it against what the Rust run printed: `recording: FILE (N ent
 """
 import re
 import sys
+import warnings
 
 import rerun as rr
+from rerun.experimental import RrdReader
 
 path, printed = sys.argv[1], open(sys.argv[2]).read()
 m = re.search(r"recording: .* \((\d+) entities, (\d+) rows\)", printed)
@@ -29,5 +31,12 @@ with rr.server.Server(host="127.0.0.1", datasets={"run": [path]}) as server:
     ok = 0 < n <= rows
     passed, failed = passed + ok, failed + (not ok)
     print(f"rows on the mission_time timeline: {n} (of {rows} logged)")
+# The footer (its manifest): no warning on opening, and the lazy store reads it.
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    store = RrdReader(path).store()
+ok = not caught
+passed, failed = passed + ok, failed + (not ok)
+print(f"RrdReader.store(): {store}, {len(caught)} warnings{''.join(' / ' + str(w.message) for w in caught)}")
 print(f"rerun: {passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)

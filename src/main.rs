@@ -235,7 +235,16 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
     if rerun.is_some() {
         plan.settings.keep_traces = true;
     }
-    let need = pipeline::budget::estimate(&plan, shard, study.flies_missions());
+    let mut need = pipeline::budget::estimate(&plan, shard, study.flies_missions());
+    if rerun.is_some() {
+        let (k, n) = shard.unwrap_or((1, 1));
+        let cases = plan.shard(k, n);
+        let recorded = match &rerun_select {
+            Some(s) => s.most_recorded(cases.iter().map(|c| (plan.aircraft[c.aircraft].id.as_str(), c.id.as_str()))),
+            None => cases.len(),
+        };
+        need = need.with_recording(recorded);
+    }
     if need.total() > limit {
         eprintln!(
             "evtol: {}: the run would need about {} ({}); the limit is {} ({source}). Use fewer cases or \

@@ -415,7 +415,7 @@ fn aggregate_refuses_a_part_whose_content_is_not_the_one_listed() {
     bytes[8] ^= 0x01;
     std::fs::write(&part, &bytes).unwrap();
     let o = evtol().arg("aggregate").arg(&out).output().unwrap();
-    refused(&o, &[&part.display().to_string(), "_manifest/shard-1of1.toml", "SHA-256"]);
+    refused(&o, &[&part.display().to_string(), "_manifest/shard-1of1.toml", "BLAKE3"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -1,5 +1,6 @@
-//! `--rerun FILE.rrd`: the recording decodes with rerun's own decoder, holds an entity per
-//! aircraft / case / mission / segment quantity, and as many rows as the traces have steps.
+//! `--rerun FILE.rrd`: the recording decodes with rerun's own decoder, ends in the RRD footer,
+//! holds an entity per aircraft / case / mission quantity, and as many rows as the traces have
+//! steps.
 #![cfg(feature = "rerun")]
 
 use rerun::external::re_log_encoding::Decoder;
@@ -8,6 +9,7 @@ use std::collections::BTreeMap;
 use std::io::BufReader;
 use std::process::Command;
 
+/// Rows on the timeline per entity (static rows, the series' names and the trajectory, as 0).
 fn decode(path: &std::path::Path) -> BTreeMap<String, usize> {
     let reader = BufReader::new(std::fs::File::open(path).unwrap());
     let mut rows = BTreeMap::new();
@@ -17,12 +19,15 @@ fn decode(path: &std::path::Path) -> BTreeMap<String, usize> {
             let path = chunk.entity_path().to_string();
             let path = path.trim_start_matches('/').to_string();
             if !path.starts_with("__") {
-                *rows.entry(path).or_default() += chunk.num_rows();
+                *rows.entry(path).or_default() += if chunk.is_static() { 0 } else { chunk.num_rows() };
             }
         }
     }
     rows
 }
+
+/// Per flown mission: power, thrust, shaft, attitude, lift ratio, segment names, trajectory.
+const PER_MISSION: usize = 7;
 
 #[test]
 fn a_fleet_recording_reads_back_entity_by_entity() {
@@ -38,25 +43,27 @@ fn a_fleet_recording_reads_back_entity_by_entity() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let rows = decode(&rrd);
-    // 10 missions (4 aircraft, main + reserve, generic with both landings); per mission one
-    // trajectory and per segment 4 scalars + 3 per rotor group: A and C have 3 and 2 groups...
-    let groups = [("alia-250-like", 3usize, 2usize), ("s4-like", 2, 2), ("vx4-like", 2, 2), ("generic-tilt", 2, 4)];
-    let expected: usize = groups.iter().map(|(_, g, missions)| missions * (1 + 5 * (4 + 3 * g))).sum();
-    assert_eq!(rows.len(), expected, "{:?}", rows.keys().take(5).collect::<Vec<_>>());
+    // 10 missions (4 aircraft, main + reserve, generic-tilt with both landings).
+    assert_eq!(rows.len(), 10 * PER_MISSION, "{:?}", rows.keys().take(5).collect::<Vec<_>>());
+    // The footer (its manifest) closes the file: the stream footer's `RRF2` `FOOT` and its
+    // count of entries are the last 12 bytes (re_log_encoding's StreamFooter), which the Python
+    // SDK reads before it opens a file without a warning (.ci/rerun_check.py).
+    let bytes = std::fs::read(&rrd).unwrap();
+    assert_eq!(&bytes[bytes.len() - 12..bytes.len() - 4], b"RRF2FOOT", "an RRD stream footer");
     // The printed summary agrees with the file.
     let printed = String::from_utf8_lossy(&out.stdout);
     let total: usize = rows.values().sum();
     assert!(printed.contains(&format!("({} entities, {total} rows)", rows.len())), "{printed}");
-    // A transition segment has one row per time step: 204 s at 0.1 s is 2041 steps.
-    let climb = rows
-        .iter()
-        .find(|(k, _)| k.starts_with("generic-tilt/") && k.ends_with("main_vertical/transition_climb/power_kw/total"))
-        .unwrap();
-    assert_eq!(*climb.1, 2041);
-    // Steady cruise: its two end points.
-    let cruise =
-        rows.iter().find(|(k, _)| k.starts_with("s4-like/") && k.ends_with("main_vertical/cruise/pitch_deg")).unwrap();
-    assert_eq!(*cruise.1, 2);
+    // A row per time step: Table 1's main mission at 0.1 s is the hover climb's 6 s (61 steps),
+    // the transition climb's 204 s (2041), the steady cruise's two end points, the vertical
+    // descent's 204 s (2041) and the hover descent's 10 s (101): 4,246 rows.
+    let power =
+        rows.iter().find(|(k, _)| k.starts_with("generic-tilt/") && k.ends_with("main_vertical/power_kw")).unwrap();
+    assert_eq!(*power.1, 61 + 2041 + 2 + 2041 + 101);
+    // The segments' names: a row where each of the five begins.
+    let segments =
+        rows.iter().find(|(k, _)| k.starts_with("s4-like/") && k.ends_with("main_vertical/segment")).unwrap();
+    assert_eq!(*segments.1, 5);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -77,12 +84,12 @@ fn a_selected_recording_holds_only_the_selected_cases() {
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         decode(&rrd)
     };
-    // By glob: the S4-like alone (2 groups, main and reserve: 2 x (1 + 5 x (4 + 3 x 2)) entities).
+    // By glob: the S4-like alone, main and reserve.
     let s4 = run("s4-*", "glob");
-    assert!(s4.keys().all(|k| k.starts_with("s4-like/")) && s4.len() == 2 * (1 + 5 * 10), "{}", s4.len());
+    assert!(s4.keys().all(|k| k.starts_with("s4-like/")) && s4.len() == 2 * PER_MISSION, "{}", s4.len());
     // By rank: the longest main range is the Alia-like's (185 km), flown again after the run.
     let best = run("best:1:range_km", "best");
-    assert!(best.keys().all(|k| k.starts_with("alia-250-like/")) && best.len() == 2 * (1 + 5 * 13), "{}", best.len());
+    assert!(best.keys().all(|k| k.starts_with("alia-250-like/")) && best.len() == 2 * PER_MISSION, "{}", best.len());
     // A sweep past 32 cases is refused without a selection, naming the option, before it runs.
     let out = Command::new(env!("CARGO_BIN_EXE_evtol"))
         .args(["run", "pipelines/fleet-sweep.toml", "--out"])

@@ -1,7 +1,9 @@
-//! rerun recordings of the traces (`--rerun FILE.rrd`): mission time as the timeline, entity
-//! paths `<aircraft>/<case>/<mission>_<landing>/<segment>/...`, scalars for total and per-group
-//! power, thrust and shaft angle, pitch, angle of attack and lift ratio, and the trajectory as a
-//! line strip in the x-z plane. Streamed chunk by chunk; the file appears complete or not at all.
+//! rerun recordings of the traces (`--rerun FILE.rrd`): mission time as the timeline, an entity
+//! per quantity of each flown mission, `<aircraft>/<case>/<mission>_<landing>/<quantity>`, with a
+//! series per rotor group (`power_kw`: total and per group, `thrust_n`, `shaft_deg`;
+//! `attitude_deg`: pitch and angle of attack; `lift_ratio`), the segments' names where each
+//! begins (`segment`), and the trajectory as a line strip in the x-z plane. Streamed chunk by
+//! chunk, with the RRD footer; the file appears complete or not at all.
 //! `Recording` is the run's one view of it: without `--rerun`, or in a build without the `rerun`
 //! feature, it records nothing (and refuses `--rerun` in the latter).
 
@@ -156,7 +158,8 @@ mod rrd {
     use crate::physics::G;
     use crate::vocab::SegmentKind;
     use rerun::{
-        EntityPath, EntityPathPart, LineStrips2D, RecordingStream, RecordingStreamBuilder, Scalars, TimeColumn,
+        EntityPath, EntityPathPart, LineStrips2D, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines,
+        TextLog, TimeColumn,
     };
     use std::path::{Path, PathBuf};
 
@@ -169,7 +172,7 @@ mod rrd {
         stream: Option<RecordingStream>,
         tmp: PathBuf,
         path: PathBuf,
-        /// Entities and rows logged, for the caller's report.
+        /// Entities and rows on the timeline logged, for the caller's report.
         pub stats: Stats,
     }
 
@@ -206,24 +209,38 @@ mod rrd {
             crate::output::write::atomic::clear_dead_temporaries(
                 path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")),
             );
-            // No RRD footer: to write one the encoder keeps every chunk's metadata for the life of the
-            // sink, which is what made memory grow with the cases recorded. The file is still valid
-            // RRD; `rerun rrd optimize` adds the footer (its manifest speeds random access).
+            // With the RRD footer (its manifest), which the Python SDK's `RrdReader.store()` needs and
+            // without which it warns on every open. The encoder keeps a row of it per chunk until
+            // the file closes: a mission is logged in a few chunks (`add`) so that stays small.
             let stream = RecordingStreamBuilder::new("evtol-mission").buffered().map_err(err)?;
-            let sink = rerun::sink::FileSink::with_options(&tmp, rerun::sink::FileSinkOptions { write_footer: false })
+            let sink = rerun::sink::FileSink::with_options(&tmp, rerun::sink::FileSinkOptions { write_footer: true })
                 .map_err(|e| format!("{}: {e}", tmp.display()))?;
             stream.set_sink(Box::new(sink));
             crate::output::write::atomic::register(&tmp);
             Ok(Recorder { stream: Some(stream), tmp, path: path.to_path_buf(), stats: Stats::default() })
         }
 
-        fn scalars(&mut self, entity: EntityPath, times: &[f64], values: Vec<f64>) -> Result<(), String> {
-            let n = values.len();
+        /// Logs `k` series over `times` (`values` time-major: row i holds `values[i k..(i + 1) k]`),
+        /// named once (a static row) where they are several.
+        fn series(
+            &mut self,
+            entity: EntityPath,
+            times: &[f64],
+            k: usize,
+            values: Vec<f64>,
+            names: &[&str],
+        ) -> Result<(), String> {
+            if names.len() > 1 {
+                self.stream()
+                    .log_static(entity.clone(), &SeriesLines::new().with_names(names.iter().copied()))
+                    .map_err(err)?;
+            }
+            let n = times.len();
             self.stream()
                 .send_columns(
                     entity,
                     [TimeColumn::new_duration_secs(TIMELINE, times.iter().copied())],
-                    Scalars::update_fields().with_scalars(values).columns_of_unit_batches().map_err(err)?,
+                    Scalars::update_fields().with_scalars(values).columns(std::iter::repeat_n(k, n)).map_err(err)?,
                 )
                 .map_err(err)?;
             self.stats.entities += 1;
@@ -231,7 +248,10 @@ mod rrd {
             Ok(())
         }
 
-        /// Records the traces of a chunk of cases.
+        /// Records the traces of a chunk of cases: per mission, an entity per quantity with a
+        /// series per rotor group over the whole mission (its time runs on across segments), the
+        /// segments' names where each begins, and the trajectory. Few chunks per mission keep the
+        /// RRD footer's index (a row per chunk) small.
         pub fn add(&mut self, flown: Vec<&Flown>) -> Result<(), String> {
             // What the previous chunk logged has left the process before this one is recorded.
             self.stream().flush_blocking().map_err(err)?;
@@ -243,10 +263,17 @@ mod rrd {
             for f in flown {
                 let aircraft = f.aircraft;
                 let weight = aircraft.mass * G;
+                let g = aircraft.groups.len();
+                let groups: Vec<&str> = aircraft.groups.iter().map(|r| r.name.as_str()).collect();
                 for m in f.missions {
                     let flight = format!("{}_{}", m.mission.name(), m.landing.name());
                     let base = [f.aircraft_id, f.case_id, flight.as_str()];
+                    let at = |rest: &str| entity(base.iter().chain(&[rest]));
                     let (mut t0, mut x0) = (0.0, 0.0);
+                    let mut times: Vec<f64> = Vec::new();
+                    let (mut power, mut thrust, mut shaft, mut attitude, mut lift) =
+                        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+                    let (mut starts, mut names): (Vec<f64>, Vec<&str>) = (Vec::new(), Vec::new());
                     let mut path: Vec<[f32; 2]> = Vec::new();
                     for s in &m.segments {
                         let tr = &s.trace;
@@ -259,26 +286,43 @@ mod rrd {
                         } else {
                             (0..tr.len()).map(|i| (i, t0 + tr.t[i], x0 + tr.x[i])).collect()
                         };
-                        let times: Vec<f64> = idx.iter().map(|p| p.1).collect();
-                        let seg = |rest: &[&str]| entity(base.iter().chain([&s.kind.name()]).chain(rest));
-                        let col = |f: &dyn Fn(usize) -> f64| idx.iter().map(|p| f(p.0)).collect::<Vec<f64>>();
-                        self.scalars(seg(&["power_kw", "total"]), &times, col(&|i| tr.power[i] / 1e3))?;
-                        for (g, gt) in aircraft.groups.iter().zip(&tr.groups) {
-                            self.scalars(seg(&["power_kw", &g.name]), &times, col(&|i| gt.total[i] / 1e3))?;
-                            self.scalars(seg(&["thrust_n", &g.name]), &times, col(&|i| gt.thrust[i]))?;
-                            self.scalars(seg(&["shaft_deg", &g.name]), &times, col(&|i| gt.shaft[i].to_degrees()))?;
+                        starts.push(t0);
+                        names.push(s.kind.name());
+                        for &(i, t, x) in &idx {
+                            times.push(t);
+                            power.push(tr.power[i] / 1e3);
+                            for gt in &tr.groups {
+                                power.push(gt.total[i] / 1e3);
+                                thrust.push(gt.thrust[i]);
+                                shaft.push(gt.shaft[i].to_degrees());
+                            }
+                            attitude.extend([tr.pitch[i].to_degrees(), tr.alpha[i].to_degrees()]);
+                            lift.push(tr.lift[i] / weight);
+                            path.push([x as f32, tr.h[i] as f32]);
                         }
-                        self.scalars(seg(&["pitch_deg"]), &times, col(&|i| tr.pitch[i].to_degrees()))?;
-                        self.scalars(seg(&["alpha_deg"]), &times, col(&|i| tr.alpha[i].to_degrees()))?;
-                        self.scalars(seg(&["lift_ratio"]), &times, col(&|i| tr.lift[i] / weight))?;
-                        path.extend(idx.iter().map(|p| [p.2 as f32, tr.h[p.0] as f32]));
                         t0 += s.duration;
                         x0 += s.distance;
                     }
-                    let trajectory = entity(base.iter().chain(&["trajectory"]));
-                    self.stream().log_static(trajectory, &LineStrips2D::new([path])).map_err(err)?;
+                    let total: Vec<&str> = std::iter::once("total").chain(groups.iter().copied()).collect();
+                    self.series(at("power_kw"), &times, g + 1, power, &total)?;
+                    self.series(at("thrust_n"), &times, g, thrust, &groups)?;
+                    self.series(at("shaft_deg"), &times, g, shaft, &groups)?;
+                    self.series(at("attitude_deg"), &times, 2, attitude, &["pitch", "alpha"])?;
+                    self.series(at("lift_ratio"), &times, 1, lift, &[])?;
+                    let segments = at("segment");
+                    let n = starts.len();
+                    self.stream()
+                        .send_columns(
+                            segments,
+                            [TimeColumn::new_duration_secs(TIMELINE, starts)],
+                            TextLog::update_fields().with_many_text(names).columns_of_unit_batches().map_err(err)?,
+                        )
+                        .map_err(err)?;
                     self.stats.entities += 1;
-                    self.stats.rows += 1;
+                    self.stats.rows += n;
+                    // Static: an entity, no row on the timeline.
+                    self.stream().log_static(at("trajectory"), &LineStrips2D::new([path])).map_err(err)?;
+                    self.stats.entities += 1;
                 }
             }
             // Written by the SDK's threads while the next chunk is computed; `add` waits for it.

@@ -38,6 +38,10 @@ const CONSOLIDATION_BYTES: u64 = 96 << 20;
 const SHOWN_ROW_BYTES: u64 = 16;
 /// A flown mission's results without traces (segments, totals, reason).
 const MISSION_BYTES: u64 = 4 << 10;
+/// One recorded case: the RRD footer's manifest rows of its chunks, which the SDK's encoder
+/// keeps until the file closes (11 chunks a mission; 40 KB a case of `fleet-sweep` measured
+/// between 100 and 400 cases recorded, `benches/recording.sh`).
+pub const RECORDED_CASE_BYTES: u64 = 64 << 10;
 
 /// What a run will hold at its peak.
 #[derive(Debug, Clone, Copy, Default)]
@@ -54,6 +58,8 @@ pub struct Need {
     /// The consolidation of a whole run (polars holding the summary, segment and fleet tables
     /// and their sorts and joins); `evtol aggregate` of a sharded run needs the same.
     pub aggregation: u64,
+    /// A recording's index of what it holds (`with_recording`).
+    pub recording: u64,
     pub cases: u64,
     /// Time steps of the largest case, all missions and landings.
     pub steps_per_case: u64,
@@ -61,19 +67,25 @@ pub struct Need {
 
 impl Need {
     pub fn total(&self) -> u64 {
-        self.base + self.plan + self.results + self.writer + self.plots + self.aggregation
+        self.base + self.plan + self.results + self.writer + self.plots + self.aggregation + self.recording
+    }
+
+    /// The estimate with a recording of at most `cases` cases.
+    pub fn with_recording(self, cases: usize) -> Need {
+        Need { recording: (cases as u64).saturating_mul(RECORDED_CASE_BYTES), ..self }
     }
 
     pub fn describe(&self) -> String {
         format!(
-            "{} cases, up to {} steps each: cases {}, results in flight {}, writer {}, figures {}, consolidation {}",
+            "{} cases, up to {} steps each: cases {}, results in flight {}, writer {}, figures {}, consolidation {}{}",
             self.cases,
             self.steps_per_case,
             gb(self.plan),
             gb(self.results),
             gb(self.writer),
             gb(self.plots),
-            gb(self.aggregation)
+            gb(self.aggregation),
+            if self.recording > 0 { format!(", recording {}", gb(self.recording)) } else { String::new() }
         )
     }
 }

@@ -123,6 +123,16 @@ impl Selection {
         Ok(())
     }
 
+    /// The most cases this selection can record out of `cases` (aircraft id, case id): those its
+    /// ids and globs match, every case where it picks `failed` (which fail is not known before),
+    /// and N per rank.
+    pub fn most_recorded<'a>(&self, cases: impl Iterator<Item = (&'a str, &'a str)>) -> usize {
+        let ranked: usize = self.picks.iter().map(|p| if let Pick::Rank { n, .. } = p { *n } else { 0 }).sum();
+        let any_failed = self.picks.contains(&Pick::Failed);
+        let streamed = cases.filter(|(a, c)| any_failed || self.streams(a, c, false)).count();
+        streamed.saturating_add(ranked)
+    }
+
     /// The columns the ranks read.
     pub fn columns(&self) -> Vec<String> {
         let mut v: Vec<String> = Vec::new();

@@ -54,10 +54,12 @@ pub struct Part {
     pub path: String,
     pub rows: u64,
     pub bytes: u64,
-    /// The file's SHA-256 (absent in manifests of earlier versions): a part swapped for another
-    /// of the same size is told apart by it.
+    /// The file's BLAKE3 hash (absent in manifests of earlier versions): a part swapped for
+    /// another of the same size is told apart by it. BLAKE3, not SHA-256: as collision-resistant,
+    /// and some 20 times faster without SHA instructions (SHA-256 ran at 137 MB/s on the 2-core
+    /// VM, 40 % of a traced `fleet-sweep`'s time to write and verify its parts).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sha256: Option<String>,
+    pub blake3: Option<String>,
 }
 
 impl Manifest {
@@ -214,12 +216,14 @@ pub fn verify_part(dir: &Path, m: &Manifest, part: &Part) -> Result<(), String> 
             part.bytes
         ));
     }
-    if let Some(want) = &part.sha256 {
-        let bytes = std::fs::read(&path).map_err(|e| format!("{shown}: {e}"))?;
-        let have = crate::pipeline::hex(&bytes);
+    if let Some(want) = &part.blake3 {
+        let mut hasher = blake3::Hasher::new();
+        let whole = std::fs::File::open(&path).map_err(|e| format!("{shown}: {e}"))?;
+        hasher.update_reader(whole).map_err(|e| format!("{shown}: {e}"))?;
+        let have = hasher.finalize().to_hex().to_string();
         if have != *want {
             return Err(format!(
-                "{shown}: its content is not the part {DIR}/{listed_in} lists (SHA-256 {} where it lists {}): \
+                "{shown}: its content is not the part {DIR}/{listed_in} lists (BLAKE3 {} where it lists {}): \
                  replaced or swapped with another part; run the shard again",
                 &have[..12],
                 &want[..want.len().min(12)]

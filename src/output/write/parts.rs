@@ -30,7 +30,7 @@ impl PartWriter {
                 path: rel,
                 rows: part.rows,
                 bytes: part.bytes.len() as u64,
-                sha256: Some(crate::pipeline::hex(&part.bytes)),
+                blake3: Some(blake3::hash(&part.bytes).to_hex().to_string()),
             });
         }
         self.chunk += 1;
