@@ -294,11 +294,20 @@ fn a_recording_inside_out_is_refused_and_the_previous_outputs_stay() {
     let o = evtol().arg("run").arg(&p).arg("--out").arg(&n1).arg("--rerun").arg(n1.join("fleet.rrd")).output().unwrap();
     refused(&o, &["--rerun", "inside --out", "replaces whole"]);
     assert_eq!(std::fs::read(n1.join("fleet.parquet")).unwrap(), before, "the previous outputs stay");
-    // Beside the outputs it records, and both are there after the swap.
+    // Beside the outputs it records, and both are there after the swap; again, it replaces its own.
     let rrd = dir.join("N1.rrd");
-    let o = evtol().arg("run").arg(&p).arg("--out").arg(&n1).arg("--rerun").arg(&rrd).arg("--quiet").output().unwrap();
-    assert_eq!(code(&o), 0, "{}", stderr(&o));
-    assert!(rrd.exists() && n1.join("fleet.parquet").exists());
+    for _ in 0..2 {
+        let o =
+            evtol().arg("run").arg(&p).arg("--out").arg(&n1).arg("--rerun").arg(&rrd).arg("--quiet").output().unwrap();
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        assert!(rrd.exists() && n1.join("fleet.parquet").exists());
+    }
+    // A .rrd file evtol did not write (here not a recording at all) is refused and kept.
+    let theirs = dir.join("theirs.rrd");
+    std::fs::write(&theirs, "someone's recording").unwrap();
+    let o = evtol().arg("run").arg(&p).arg("--out").arg(&n1).arg("--rerun").arg(&theirs).output().unwrap();
+    refused(&o, &["theirs.rrd", "is not a recording evtol wrote"]);
+    assert_eq!(std::fs::read_to_string(&theirs).unwrap(), "someone's recording");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -200,6 +200,13 @@ mod rrd {
             if path.extension().is_none_or(|x| x != "rrd") || path.is_dir() {
                 return Err(format!("{}: --rerun takes a file name ending in .rrd", path.display()));
             }
+            // ...nor a recording of someone else's.
+            if path.exists() && !written_by_evtol(path) {
+                return Err(format!(
+                    "{}: exists and is not a recording evtol wrote; refusing to replace it (choose another name)",
+                    path.display()
+                ));
+            }
             let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "run.rrd".into());
             let tmp = path.with_file_name(format!(".{name}.tmp-{}", crate::output::write::atomic::token()));
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -212,7 +219,7 @@ mod rrd {
             // With the RRD footer (its manifest), which the Python SDK's `RrdReader.store()` needs and
             // without which it warns on every open. The encoder keeps a row of it per chunk until
             // the file closes: a mission is logged in a few chunks (`add`) so that stays small.
-            let stream = RecordingStreamBuilder::new("evtol-mission").buffered().map_err(err)?;
+            let stream = RecordingStreamBuilder::new(APP).buffered().map_err(err)?;
             let sink = rerun::sink::FileSink::with_options(&tmp, rerun::sink::FileSinkOptions { write_footer: true })
                 .map_err(|e| format!("{}: {e}", tmp.display()))?;
             stream.set_sink(Box::new(sink));
@@ -348,6 +355,20 @@ mod rrd {
             self.stream.as_ref().expect("a recorder streams until finish")
         }
     }
+
+    /// Whether an RRD file is a recording of this program: its first messages name the
+    /// application `APP`.
+    fn written_by_evtol(path: &Path) -> bool {
+        use rerun::external::re_log_encoding::Decoder;
+        use rerun::external::re_log_types::LogMsg;
+        let Ok(file) = std::fs::File::open(path) else { return false };
+        Decoder::<LogMsg>::decode_lazy(std::io::BufReader::new(file))
+            .take(4)
+            .any(|m| matches!(m, Ok(LogMsg::SetStoreInfo(ref s)) if s.info.application_id().as_str() == APP))
+    }
+
+    /// The application id of every recording.
+    const APP: &str = "evtol-mission";
 
     impl Drop for Recorder {
         fn drop(&mut self) {
