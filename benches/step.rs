@@ -22,23 +22,14 @@ fn steps(c: &mut Criterion) {
         g.throughput(Throughput::Elements(n));
         g.bench_function("transition_climb", |b| {
             b.iter(|| {
-                black_box(
-                    fly_segment(&a, climb, Atmosphere::PaperConstant, Stepping::Fixed(params.dt_s), Keep::Totals)
-                        .energy,
-                )
+                black_box(fly_segment(&a, climb, Atmosphere::PAPER, Stepping::Fixed(params.dt_s), Keep::Totals).energy)
             })
         });
         g.bench_function("transition_climb_traced", |b| {
             b.iter_batched(
                 || (),
                 |_| {
-                    black_box(fly_segment(
-                        &a,
-                        climb,
-                        Atmosphere::PaperConstant,
-                        Stepping::Fixed(params.dt_s),
-                        Keep::Everything,
-                    ))
+                    black_box(fly_segment(&a, climb, Atmosphere::PAPER, Stepping::Fixed(params.dt_s), Keep::Everything))
                 },
                 BatchSize::SmallInput,
             )

@@ -331,7 +331,7 @@ fn a_reserve_at_best_endurance_speed_flies_slowest_power_within_the_stall_margin
     // section's stall angle, lifts the weight less the pusher's share: by hand,
     // V_s = sqrt(2 m g / (rho S cl_max)) within the few per cent the pusher's tilted thrust adds.
     let a = evtol_mission::catalog::load(Path::new("catalog/generic-tilt.toml")).unwrap();
-    let atm = Atmosphere::PaperConstant;
+    let atm = Atmosphere::PAPER;
     let e = best_endurance_speed(&a, 152.4, atm, 70.0).expect("the generic aircraft flies wing-borne");
     let rho = atm.density(152.4);
     let cl_max = a.wing.polar.coefficients(a.wing.polar.stall_alpha()).0;

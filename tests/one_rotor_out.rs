@@ -26,8 +26,8 @@ fn a_symmetric_layout_carries_a_failed_rotor_with_the_thrust_statics_predict() {
     let front = a.groups.iter().position(|g| g.name == "front_tilt").unwrap();
     assert_eq!((a.groups[front].count, rotors_lost(a.groups[front].count)), (4, 2));
     let degraded = without(&a, front, 2);
-    let intact = fly_segment(&a, hover, Atmosphere::PaperConstant, Stepping::Fixed(0.1), Keep::Everything);
-    let after = fly_segment(&degraded, hover, Atmosphere::PaperConstant, Stepping::Fixed(0.1), Keep::Everything);
+    let intact = fly_segment(&a, hover, Atmosphere::PAPER, Stepping::Fixed(0.1), Keep::Everything);
+    let after = fly_segment(&degraded, hover, Atmosphere::PAPER, Stepping::Fixed(0.1), Keep::Everything);
     assert!(after.trace.flags.iter().all(|f| f & flag::FAILING == 0), "trims with two front rotors");
     let rear = 1;
     for i in 0..intact.trace.len() {

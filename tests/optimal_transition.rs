@@ -31,7 +31,7 @@ fn the_search_finds_the_minimum_of_a_bowl_cut_by_a_wall() {
 fn climb_extremes(a: &evtol_mission::catalog::Aircraft, params: &MissionParams) -> (f64, f64) {
     let plan = params.plan(Mission::Main, Landing::Vertical);
     let seg = plan.iter().find(|s| s.kind == SegmentKind::TransitionClimb).unwrap();
-    let r = fly_segment(a, seg, Atmosphere::PaperConstant, Stepping::Fixed(params.dt_s), Keep::Everything);
+    let r = fly_segment(a, seg, Atmosphere::PAPER, Stepping::Fixed(params.dt_s), Keep::Everything);
     let max = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     (max(&r.trace.ax), max(&r.trace.vz))
 }
@@ -65,6 +65,6 @@ fn the_optimum_keeps_every_limit_and_saves_energy_where_table_5_is_allowed() {
     assert!(ax <= 0.07 * evtol_mission::physics::G * (1.0 + 1e-9), "{ax} m/s^2");
     let plan = best.plan(Mission::Main, Landing::Vertical);
     let seg = plan.iter().find(|s| s.kind == SegmentKind::TransitionClimb).unwrap();
-    let r = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Fixed(params.dt_s), Keep::Everything);
+    let r = fly_segment(&a, seg, Atmosphere::PAPER, Stepping::Fixed(params.dt_s), Keep::Everything);
     assert_eq!(Limits::of(&tight).broken(&r), 0);
 }

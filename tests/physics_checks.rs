@@ -63,7 +63,7 @@ fn cruise_is_wing_borne_and_balanced() {
         let a = catalog::load(Path::new(&format!("catalog/{id}.toml"))).unwrap();
         let plan = params.plan(Mission::Main, Landing::Vertical);
         let cruise = plan.iter().find(|s| s.kind == SegmentKind::Cruise).unwrap();
-        let r = fly_segment(&a, cruise, Atmosphere::PaperConstant, Stepping::Fixed(params.dt_s), Keep::Everything);
+        let r = fly_segment(&a, cruise, Atmosphere::PAPER, Stepping::Fixed(params.dt_s), Keep::Everything);
         let t = &r.trace;
         let weight = a.mass * G;
         let thrust_x: f64 = t.groups.iter().map(|g| g.thrust_x[0]).sum();
@@ -92,8 +92,8 @@ fn energy_converges_with_the_time_step() {
     let params = MissionParams::default();
     for landing in [Landing::Vertical, Landing::NonVertical] {
         for seg in params.plan(Mission::Main, landing).iter().filter(|s| s.kind != SegmentKind::Cruise) {
-            let coarse = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Fixed(0.1), Keep::Totals).energy;
-            let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Fixed(0.05), Keep::Totals).energy;
+            let coarse = fly_segment(&a, seg, Atmosphere::PAPER, Stepping::Fixed(0.1), Keep::Totals).energy;
+            let fine = fly_segment(&a, seg, Atmosphere::PAPER, Stepping::Fixed(0.05), Keep::Totals).energy;
             assert!((coarse / fine - 1.0).abs() < 1e-3, "{:?}: {coarse} vs {fine}", seg.kind);
         }
     }
@@ -108,8 +108,8 @@ fn isa_thins_the_air_at_cruise_altitude() {
     let params = MissionParams::default();
     let plan = params.plan(Mission::Main, Landing::Vertical);
     let cruise = plan.iter().find(|s| s.kind == SegmentKind::Cruise).unwrap();
-    let paper = fly_segment(&a, cruise, Atmosphere::PaperConstant, Stepping::Fixed(0.1), Keep::Everything);
-    let isa = fly_segment(&a, cruise, Atmosphere::Isa, Stepping::Fixed(0.1), Keep::Everything);
-    assert!((Atmosphere::Isa.density(457.2) - 1.1722).abs() < 2e-4);
+    let paper = fly_segment(&a, cruise, Atmosphere::PAPER, Stepping::Fixed(0.1), Keep::Everything);
+    let isa = fly_segment(&a, cruise, Atmosphere::ISA, Stepping::Fixed(0.1), Keep::Everything);
+    assert!((Atmosphere::ISA.density(457.2) - 1.1722).abs() < 2e-4);
     assert!(isa.trace.pitch[0] > paper.trace.pitch[0]);
 }

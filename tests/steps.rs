@@ -25,12 +25,11 @@ fn every_transient_segment_of_the_fleet_meets_its_energy_within_1e_4_of_a_0_01_s
             (Mission::Reserve, Landing::Vertical),
         ] {
             for seg in params.plan(mission, landing).iter().filter(|s| s.kind != SegmentKind::Cruise) {
-                let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Fixed(0.01), Keep::Totals);
+                let fine = fly_segment(&a, seg, Atmosphere::PAPER, Stepping::Fixed(0.01), Keep::Totals);
                 // The shipped sweeps' 1e-4 (pipelines/million.toml) and a tenth of it.
                 for relative in [1e-4, 1e-5] {
                     let tol = Tolerance { relative, ..TOL };
-                    let adaptive =
-                        fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Tolerance(tol), Keep::Totals);
+                    let adaptive = fly_segment(&a, seg, Atmosphere::PAPER, Stepping::Tolerance(tol), Keep::Totals);
                     let fixed = (seg.duration / 0.1).ceil() as usize + 1;
                     let rel = (adaptive.energy - fine.energy).abs() / fine.energy;
                     let what =
@@ -70,21 +69,21 @@ fn a_short_excursion_over_a_thrust_limit_is_caught_where_a_coarse_step_misses_it
     let seg = plan.iter().find(|s| s.kind == SegmentKind::TransitionClimb).unwrap();
     let mut a = catalog::load(Path::new("catalog/generic-tilt.toml")).unwrap();
     let rear = a.groups.iter().position(|g| g.name == "rear_lift").unwrap();
-    let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Fixed(0.01), Keep::Everything);
+    let fine = fly_segment(&a, seg, Atmosphere::PAPER, Stepping::Fixed(0.01), Keep::Everything);
     let per_rotor: Vec<f64> = fine.trace.groups[rear].thrust.iter().map(|t| t / a.groups[rear].count as f64).collect();
     let peak = per_rotor.iter().cloned().fold(0.0, f64::max);
     a.groups[rear].max_thrust = peak * (1.0 - 2e-5);
     let over = per_rotor.iter().filter(|&&t| t > a.groups[rear].max_thrust).count();
-    let fine = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Fixed(0.01), Keep::Totals);
+    let fine = fly_segment(&a, seg, Atmosphere::PAPER, Stepping::Fixed(0.01), Keep::Totals);
     assert!(fine.flags & flag::THRUST_LIMIT != 0 && over > 0 && over < 300, "{over} reference steps over the limit");
-    let coarse = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Fixed(5.0), Keep::Totals);
+    let coarse = fly_segment(&a, seg, Atmosphere::PAPER, Stepping::Fixed(5.0), Keep::Totals);
     assert_eq!(
         coarse.flags & flag::THRUST_LIMIT,
         0,
         "the 5 s step should miss a {:.2} s excursion",
         over as f64 * 0.01
     );
-    let adaptive = fly_segment(&a, seg, Atmosphere::PaperConstant, Stepping::Tolerance(TOL), Keep::Totals);
+    let adaptive = fly_segment(&a, seg, Atmosphere::PAPER, Stepping::Tolerance(TOL), Keep::Totals);
     assert!(adaptive.flags & flag::THRUST_LIMIT != 0, "the tolerance's steps miss the excursion");
     let (t_ref, t) = (fine.first_failure.unwrap(), adaptive.first_failure.unwrap());
     assert!((t - t_ref).abs() <= 0.05 + 0.01, "first over the limit at {t} s, the reference at {t_ref} s");

@@ -19,7 +19,7 @@ fn sweep() -> &'static Sweep {
         let spec = study.load::<evtol_mission::study::tilt::Tilt>().unwrap().spec;
         let (a, _) = evtol_mission::study::resolved(&plan, &plan.cases[0]).unwrap();
         let shafts: Vec<f64> = spec.shaft_deg.iter().map(|d| d.to_radians()).collect();
-        let points = tilt_sweep(&a, Atmosphere::PaperConstant, 457.2, &shafts, spec.speed_step_mps, spec.max_speed_mps);
+        let points = tilt_sweep(&a, Atmosphere::PAPER, 457.2, &shafts, spec.speed_step_mps, spec.max_speed_mps);
         // Eq. 25 with the section's measured maximum lift coefficient (1.26, SOURCES.md).
         let weight = a.mass * G;
         let v_stall = (2.0 * weight / (1.225 * a.wing.area * 1.26)).sqrt();

@@ -80,6 +80,11 @@ pub struct Settings {
 }
 
 impl Settings {
+    /// The settings a case flies with: the air of its conditions (elevation, temperature).
+    pub fn for_case(self, params: &MissionParams) -> Settings {
+        Settings { atmosphere: params.conditions.air(self.atmosphere), ..self }
+    }
+
     /// Whether `params.tolerance` sizes the steps: a run that keeps every step's values flies
     /// every segment at `dt_s` (plots and recordings need it), whatever the tolerance.
     pub fn steps_by_tolerance(&self, params: &MissionParams) -> bool {
@@ -221,6 +226,7 @@ pub fn evaluate(
     landing: Landing,
     settings: Settings,
 ) -> (MissionResult, MissionResult) {
+    let settings = settings.for_case(params);
     let aircraft = &designed(aircraft, params, settings.atmosphere);
     let (params, unflyable) = with_reserve_speed(aircraft, params, settings.atmosphere);
     let params = &params;

@@ -82,6 +82,7 @@ fn trimmed(a: &Aircraft, s: &SegmentResult) -> (Option<f64>, Option<f64>) {
 
 /// The main mission of one landing with every group's failure, segment by segment.
 pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, settings: Settings) -> Vec<Row> {
+    let settings = settings.for_case(params);
     let atm = settings.atmosphere;
     let eta = settings.basis.efficiency(aircraft);
     let segments = params.plan(Mission::Main, landing);

@@ -3,6 +3,7 @@
 //! flying them is `fly`'s job.
 
 use super::trajectory::Profile;
+use crate::physics::atmosphere::Atmosphere;
 use crate::vocab::{Landing, Mission, Num, SegmentKind};
 use serde::{Deserialize, Serialize};
 
@@ -210,6 +211,25 @@ pub struct Leg {
     pub hover_descent_s: f64,
 }
 
+/// Where and when the missions fly (`[conditions]` in the pipeline file): altitudes stay above
+/// the vertiport's ground, as Table 1 gives them; the air's state is the ISA's at the altitude
+/// above sea level, on a day `isa_offset_k` warmer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Conditions {
+    /// The vertiport's elevation above sea level, m.
+    pub elevation_m: f64,
+    /// The day's temperature above the ISA's, K (ISA+20: 20).
+    pub isa_offset_k: f64,
+}
+
+impl Conditions {
+    /// The air of these conditions in the atmosphere model `base`.
+    pub fn air(&self, base: Atmosphere) -> Atmosphere {
+        base.at(self.elevation_m, self.isa_offset_k)
+    }
+}
+
 /// Everything about the missions that is not the aircraft.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -246,6 +266,8 @@ pub struct MissionParams {
     pub max_dt_s: f64,
     /// With a tolerance: where a flag changes, steps are refined down to this, s.
     pub limit_resolution_s: f64,
+    /// The vertiport's elevation and the day's temperature (`[conditions]`).
+    pub conditions: Conditions,
 }
 
 impl Default for MissionParams {
@@ -279,6 +301,7 @@ impl Default for MissionParams {
             tolerance: 0.0,
             max_dt_s: 10.0,
             limit_resolution_s: 0.05,
+            conditions: Conditions::default(),
         }
     }
 }
@@ -356,6 +379,24 @@ impl MissionParams {
                     Num(self.max_dt_s),
                     Num(self.limit_resolution_s)
                 ),
+            ));
+        }
+        let c = &self.conditions;
+        // EASA SC-VTOL asks for vertiports from sea level up; 6,000 m is above any airfield in
+        // use (the highest, Daocheng Yading, is at 4,411 m), and the ISA troposphere holds to 11 km.
+        if !(c.elevation_m.is_finite() && (-500.0..=6000.0).contains(&c.elevation_m)) {
+            return Err((
+                "conditions.elevation_m".into(),
+                format!(
+                    "must be within [-500, 6000] m (the Dead Sea to above any airfield), got {}",
+                    Num(c.elevation_m)
+                ),
+            ));
+        }
+        if !(c.isa_offset_k.is_finite() && (-60.0..=60.0).contains(&c.isa_offset_k)) {
+            return Err((
+                "conditions.isa_offset_k".into(),
+                format!("must be within [-60, 60] K of the ISA's temperature, got {}", Num(c.isa_offset_k)),
             ));
         }
         positive("non_vertical_sink_mps", self.non_vertical_sink_mps)?;

@@ -4,7 +4,7 @@ use super::variants::{Combine, Values};
 use super::PipelineError;
 use crate::mission::evaluate::PowerBasis;
 use crate::mission::plan::MissionParams;
-use crate::physics::atmosphere::Atmosphere;
+use crate::physics::atmosphere::Model;
 use crate::vocab::Mission;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -180,7 +180,10 @@ pub struct PipelineSpec {
     #[serde(default)]
     pub landing_overrides: BTreeMap<String, LandingChoice>,
     #[serde(default)]
-    pub atmosphere: Atmosphere,
+    pub atmosphere: Model,
+    /// Where and when it flies: the vertiport's elevation and the day's temperature.
+    #[serde(default)]
+    pub conditions: crate::mission::plan::Conditions,
     #[serde(default)]
     pub power_basis: PowerBasis,
     #[serde(default)]

@@ -9,7 +9,7 @@ pub mod variants;
 use crate::catalog::{self, Aircraft, CatalogError};
 use crate::mission::evaluate::{PowerBasis, Settings};
 use crate::mission::plan::MissionParams;
-use crate::physics::atmosphere::Atmosphere;
+use crate::physics::atmosphere::{Atmosphere, Model};
 use crate::vocab::{Landing, Mission};
 use file::{LandingChoice, OutputsSpec, PipelineSpec};
 use rayon::prelude::*;
@@ -61,7 +61,7 @@ pub struct Case {
 #[serde(deny_unknown_fields)]
 pub struct RunSettings {
     pub power_basis: PowerBasis,
-    pub atmosphere: Atmosphere,
+    pub atmosphere: Model,
     pub dt_s: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
@@ -86,7 +86,7 @@ impl RunSettings {
     pub fn from_text(text: &str) -> Result<Self, String> {
         let mut s = RunSettings {
             power_basis: PowerBasis::default(),
-            atmosphere: Atmosphere::default(),
+            atmosphere: Model::default(),
             dt_s: f64::NAN,
             tolerance: None,
             max_dt_s: None,
@@ -102,7 +102,7 @@ impl RunSettings {
                         .ok_or_else(|| format!("settings: unknown power basis {v:?}"))?
                 }
                 "atmosphere" => {
-                    s.atmosphere = [Atmosphere::PaperConstant, Atmosphere::Isa]
+                    s.atmosphere = [Model::PaperConstant, Model::Isa]
                         .into_iter()
                         .find(|a| format!("{a:?}").to_lowercase() == v)
                         .ok_or_else(|| format!("settings: unknown atmosphere {v:?}"))?
@@ -176,9 +176,27 @@ impl Plan {
         let (rule, reserve_label) =
             spec.reserve.apply(spec.mission.reserve_rule).map_err(|(f, r)| err(&format!("reserve.{f}"), r))?;
         spec.mission.reserve_rule = rule;
+        if spec.mission.conditions != crate::mission::plan::Conditions::default() {
+            return Err(err(
+                "mission.conditions",
+                "write the conditions in [conditions], not [mission.conditions]".into(),
+            ));
+        }
+        spec.mission.conditions = spec.conditions;
+        // The paper's constant density knows no elevation or temperature: they would be ignored.
+        let hot_or_high = spec.conditions != crate::mission::plan::Conditions::default();
+        if hot_or_high && spec.atmosphere == Model::PaperConstant {
+            return Err(err(
+                "conditions",
+                "the paper's constant density (atmosphere = \"paper_constant\", the default) has no elevation or \
+                 temperature: set atmosphere = \"isa\""
+                    .into(),
+            ));
+        }
         // A rule's field is written in `[reserve]`: named there.
         let field = |f: &str| match f.strip_prefix("reserve_rule.") {
             Some(rest) => format!("reserve.{rest}"),
+            None if f.starts_with("conditions.") => f.to_string(),
             None => format!("mission.{f}"),
         };
         spec.mission.validate().map_err(|(f, r)| err(&field(&f), r))?;
@@ -210,7 +228,7 @@ impl Plan {
             sha256: hex(text.as_bytes()),
             params: spec.mission,
             settings: Settings {
-                atmosphere: spec.atmosphere,
+                atmosphere: Atmosphere::from(spec.atmosphere),
                 basis: spec.power_basis,
                 keep_traces: spec.outputs.traces || spec.outputs.rotors,
             },
@@ -521,7 +539,7 @@ impl Plan {
         let by_tolerance = self.settings.steps_by_tolerance(p);
         RunSettings {
             power_basis: self.settings.basis,
-            atmosphere: self.settings.atmosphere,
+            atmosphere: self.settings.atmosphere.model,
             dt_s: p.dt_s,
             tolerance: by_tolerance.then_some(p.tolerance),
             max_dt_s: by_tolerance.then_some(p.max_dt_s),

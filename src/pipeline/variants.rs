@@ -226,7 +226,7 @@ pub fn column_name(path: &str) -> String {
 
 /// Whether a path addresses the mission parameters rather than the aircraft file.
 pub fn is_mission(path: &str) -> bool {
-    path.starts_with("mission.") || path.starts_with("reserve.")
+    path.starts_with("mission.") || path.starts_with("reserve.") || path.starts_with("conditions.")
 }
 
 /// A mission path without its prefix: `mission.x` is `x`; `reserve.x` (the pipeline's
@@ -235,7 +235,8 @@ fn mission_field(path: &str) -> Option<String> {
     match (path.strip_prefix("mission."), path.strip_prefix("reserve.")) {
         (Some(rest), _) => Some(rest.to_string()),
         (_, Some(rest)) => Some(format!("reserve_rule.{rest}")),
-        _ => None,
+        // `[conditions]` is the mission parameters' `conditions`.
+        _ => path.starts_with("conditions.").then(|| path.to_string()),
     }
 }
 

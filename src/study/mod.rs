@@ -265,7 +265,25 @@ pub fn settings<T: serde::de::DeserializeOwned + Default>(value: Option<toml::Va
 /// main cruise trims at zero pitch, thrust horizontal and the wing carrying the whole weight).
 pub fn resolved(plan: &Plan, case: &Case) -> Result<(Aircraft, MissionParams), String> {
     let (mut aircraft, params) = plan.resolve(case)?;
-    if !design_incidence(&mut aircraft, &params, plan.settings.atmosphere) {
+    // The hover tip Mach bound of the catalog (sea level) at the case's coldest air: the top of
+    // its highest mission, above its vertiport, on its day.
+    let air = params.conditions.air(plan.settings.atmosphere);
+    let top = params.main.cruise_altitude_m.max(params.reserve.cruise_altitude_m);
+    let sound = air.speed_of_sound(top);
+    if let Some(g) = aircraft.groups.iter().find(|g| g.rotor.tip_speed > crate::catalog::MAX_TIP_MACH * sound) {
+        return Err(format!(
+            "{}: rotors.{}.tip_speed_mps: {} m/s is tip Mach {:.3} at {top} m above a vertiport at {} m, ISA{:+} K \
+             (sound at {sound:.1} m/s); at most {}",
+            plan.aircraft[case.aircraft].path.display(),
+            g.name,
+            g.rotor.tip_speed,
+            g.rotor.tip_speed / sound,
+            params.conditions.elevation_m,
+            params.conditions.isa_offset_k,
+            crate::catalog::MAX_TIP_MACH
+        ));
+    }
+    if !design_incidence(&mut aircraft, &params, params.conditions.air(plan.settings.atmosphere)) {
         return Err(format!(
             "{}: wing.incidence_deg = \"level_cruise\": no angle below stall lifts {} kg at {} m/s",
             plan.aircraft[case.aircraft].path.display(),

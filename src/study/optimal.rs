@@ -418,7 +418,7 @@ impl Study for Optimal {
     fn evaluate(&self, plan: &Plan, case: &Case) -> Optimum {
         let spec = &self.spec;
         let result = super::resolved(plan, case).map(|(aircraft, params)| {
-            let settings = Settings { keep_traces: false, ..plan.settings };
+            let settings = Settings { keep_traces: false, ..plan.settings }.for_case(&params);
             let (climb, descent) = rayon::join(
                 || search(&aircraft, &params, Transition::Climb, spec.objective, settings, spec),
                 || search(&aircraft, &params, Transition::Descent, spec.objective, settings, spec),

@@ -88,7 +88,7 @@ impl Study for Tilt {
         let points = super::resolved(plan, case).map(|(aircraft, params)| {
             tilt_sweep(
                 &aircraft,
-                plan.settings.atmosphere,
+                params.conditions.air(plan.settings.atmosphere),
                 params.main.cruise_altitude_m,
                 &shafts,
                 t.speed_step_mps,

@@ -1,0 +1,176 @@
+//! Where and when it flies (`[conditions]`): the vertiport's elevation and the day's
+//! temperature, through the ISA (ISO 2533). Hover power against momentum theory with the
+//! density ratio; the conditions swept as a user writes them; what is refused.
+
+use evtol_mission::catalog;
+use evtol_mission::mission::evaluate::hover_power;
+use evtol_mission::physics::atmosphere::Atmosphere;
+use evtol_mission::physics::rotor::OperatingPoint;
+use evtol_mission::physics::trim::Mode;
+use evtol_mission::physics::G;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Hover at the top of Table 1's hover climb (15.24 m above the vertiport).
+const HOVER_M: f64 = 15.24;
+
+/// Each group's (induced, profile) power in static hover, W, in the air `air`.
+fn hover_parts(a: &catalog::Aircraft, air: Atmosphere) -> Vec<(f64, f64)> {
+    let modes = vec![Mode::Free; a.groups.len()];
+    let trim = a.layout.trim(&modes, 0.0, [0.0, a.mass * G, 0.0]);
+    a.groups
+        .iter()
+        .zip(&trim.thrust)
+        .map(|(g, t)| {
+            let op = OperatingPoint {
+                thrust: t.magnitude() / g.count as f64,
+                axial_velocity: 0.0,
+                inplane_velocity: 0.0,
+                density: air.density(HOVER_M),
+            };
+            let p = g.power(&op).0;
+            (p.induced * g.count as f64, p.profile * g.count as f64)
+        })
+        .collect()
+}
+
+#[test]
+fn hover_power_at_1829_m_and_isa_plus_20_follows_the_density_ratio() {
+    // Momentum theory at a fixed tip speed (Eqs. 1-4): the induced power kappa T^1.5 / sqrt(2 rho A)
+    // scales as sigma^-1/2 and the profile power rho A (Omega R)^3 sigma C_d0 / 8 as sigma, where
+    // sigma = rho / rho_0 at the same thrust (the weight, wing-free in static hover).
+    // 1,829 m (6,000 ft) ISA: rho = 1.0239 kg/m^3 at the vertiport (ISO 2533); ISA+20
+    // keeps the pressure and divides by T: 276.16 K / 296.16 K.
+    let a = catalog::load(Path::new("catalog/s4-like.toml")).unwrap();
+    let sea = Atmosphere::ISA;
+    let high = Atmosphere::ISA.at(1829.0, 0.0);
+    let hot = Atmosphere::ISA.at(1829.0, 20.0);
+    assert!((high.density(HOVER_M - 15.24) - 1.0239).abs() < 1e-4, "{}", high.density(0.0));
+    let t = 288.15 - 0.0065 * (1829.0 + HOVER_M);
+    assert!((hot.density(HOVER_M) / high.density(HOVER_M) - t / (t + 20.0)).abs() < 1e-12);
+    let base = hover_parts(&a, sea);
+    for air in [high, hot] {
+        let sigma = air.density(HOVER_M) / sea.density(HOVER_M);
+        let mut expected = 0.0;
+        for ((i0, p0), (i, p)) in base.iter().zip(hover_parts(&a, air)) {
+            assert!((i / i0 - sigma.powf(-0.5)).abs() < 1e-9, "induced {i} against {i0}, sigma {sigma}");
+            assert!((p / p0 - sigma).abs() < 1e-9, "profile {p} against {p0}, sigma {sigma}");
+            expected += i0 * sigma.powf(-0.5) + p0 * sigma;
+        }
+        let total = hover_power(&a, air, HOVER_M);
+        assert!((total / expected - 1.0).abs() < 1e-9, "{total} against {expected}");
+        // Thinner air costs hover power: its induced part dominates a lift rotor in hover.
+        assert!(total > hover_power(&a, sea, HOVER_M) * 1.04, "{sigma}");
+    }
+}
+
+fn evtol() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_evtol"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("evtol-conditions-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run(dir: &Path, body: &str) -> Output {
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("catalog");
+    let p = dir.join("c.toml");
+    let text = format!("catalog = {:?}\naircraft = [\"s4-like\"]\n{body}", shipped.display().to_string());
+    std::fs::write(&p, text).unwrap();
+    evtol().arg("run").arg(&p).arg("--out").arg(dir.join("out")).arg("--quiet").output().unwrap()
+}
+
+/// A float column of the run's summary, main missions only, in case order.
+fn main_column(dir: &Path, name: &str) -> Vec<f64> {
+    use arrow::array::{Array, Float64Array, StringArray};
+    let file = std::fs::File::open(dir.join("out/summary.parquet")).unwrap();
+    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap().build().unwrap();
+    let mut out = Vec::new();
+    for batch in reader {
+        let batch = batch.unwrap();
+        let mission = batch.column_by_name("mission").unwrap();
+        let mission = arrow::compute::cast(mission, &arrow::datatypes::DataType::Utf8).unwrap();
+        let mission = mission.as_any().downcast_ref::<StringArray>().unwrap();
+        let values = batch.column_by_name(name).unwrap_or_else(|| panic!("no column {name}"));
+        let values = arrow::compute::cast(values, &arrow::datatypes::DataType::Float64).unwrap();
+        let values = values.as_any().downcast_ref::<Float64Array>().unwrap();
+        out.extend((0..batch.num_rows()).filter(|&i| mission.value(i) == "main").map(|i| values.value(i)));
+    }
+    out
+}
+
+#[test]
+fn conditions_sweep_as_written_and_reach_the_hover_power() {
+    let dir = tmp("sweep");
+    let o = run(
+        &dir,
+        "atmosphere = \"isa\"\n[conditions]\nisa_offset_k = 20\n[outputs]\ntraces = false\nrotors = false\n\
+         [[sweep]]\n[sweep.parameters]\n\"conditions.elevation_m\" = [0, 1829]\n",
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let elevation = main_column(&dir, "p_conditions_elevation_m");
+    assert_eq!(elevation, [0.0, 1829.0]);
+    // The drawn hover power, per case, is the shaft power of its air over the electrical chain.
+    let hover = main_column(&dir, "hover_power_kw");
+    let a = catalog::load(Path::new("catalog/s4-like.toml")).unwrap();
+    let shaft = |e: f64| hover_power(&a, Atmosphere::ISA.at(e, 20.0), HOVER_M);
+    let ratio = hover[1] / hover[0];
+    assert!((ratio - shaft(1829.0) / shaft(0.0)).abs() < 1e-9, "{hover:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn conditions_the_model_cannot_mean_are_refused() {
+    let dir = tmp("refused");
+    for (body, field, reason) in [
+        ("atmosphere = \"isa\"\n[conditions]\nelevation_m = 7000\n", "conditions.elevation_m", "[-500, 6000] m"),
+        ("atmosphere = \"isa\"\n[conditions]\nelevation_m = -600\n", "conditions.elevation_m", "[-500, 6000] m"),
+        ("atmosphere = \"isa\"\n[conditions]\nisa_offset_k = 70\n", "conditions.isa_offset_k", "[-60, 60] K"),
+        ("[conditions]\nelevation_m = 1000\n", "conditions", "set atmosphere = \"isa\""),
+        ("atmosphere = \"isa\"\n[conditions]\naltitude_m = 10\n", "conditions.altitude_m", "unknown key"),
+        ("atmosphere = \"isa\"\n[mission.conditions]\nelevation_m = 10\n", "mission.conditions", "[conditions]"),
+    ] {
+        let o = run(&dir, body);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{body}: {err}");
+        assert!(err.contains(field) && err.contains(reason), "{body}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_tip_speed_past_mach_0_9_in_cold_high_air_fails_the_case_naming_it() {
+    // The S4-like with tips at 280 m/s: Mach 0.82 at sea level, under the catalog's 0.9
+    // (306.3 m/s). 457.2 m above a 6,000 m vertiport on an ISA-60 day the air is at 186.2 K,
+    // sound at 273.5 m/s, and 0.9 of it is 246.2 m/s: past it, the case fails and names why.
+    let cold = Atmosphere::ISA.at(6000.0, -60.0);
+    assert!((cold.temperature(457.2) - 186.1782).abs() < 1e-9);
+    assert!((0.9 * cold.speed_of_sound(457.2) - 246.18).abs() < 0.01);
+    let dir = tmp("mach");
+    std::fs::create_dir_all(dir.join("cat/airfoils")).unwrap();
+    for f in std::fs::read_dir("catalog/airfoils").unwrap().flatten() {
+        std::fs::copy(f.path(), dir.join("cat/airfoils").join(f.file_name())).unwrap();
+    }
+    let text = std::fs::read_to_string("catalog/s4-like.toml").unwrap();
+    let fast: String = text
+        .lines()
+        .map(|l| if l.starts_with("tip_speed_mps") { "tip_speed_mps = 280\n".to_string() } else { format!("{l}\n") })
+        .collect();
+    std::fs::write(dir.join("cat/fast.toml"), fast).unwrap();
+    let pipeline = |body: &str| {
+        let p = dir.join("p.toml");
+        std::fs::write(&p, format!("catalog = \"cat\"\naircraft = [\"fast\"]\natmosphere = \"isa\"\n{body}")).unwrap();
+        evtol().arg("run").arg(&p).arg("--out").arg(dir.join("out")).output().unwrap()
+    };
+    let o = pipeline("[conditions]\nelevation_m = 6000\nisa_offset_k = -60\n");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(3), "the case fails, the run writes: {err}");
+    assert!(err.contains("rotors.") && err.contains("tip_speed_mps: 280 m/s is tip Mach 1.024"), "{err}");
+    // At sea level on a standard day the same aircraft flies.
+    let o = pipeline("");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
