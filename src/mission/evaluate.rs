@@ -148,6 +148,22 @@ pub struct MissionResult {
     /// Main mission, with `[outputs] oei`: whether every single rotor failure (its mirror with
     /// it off the centre line) in every phase can be survived (`mission::oei`).
     pub oei_ok: Option<bool>,
+    /// A mission of a given distance (`distance_km`): the route's verdict.
+    pub route: Option<Route>,
+}
+
+/// A main mission of a given ground distance and its reserve, judged against the battery.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Route {
+    /// The main mission's ground distance, m.
+    pub distance: f64,
+    /// Ideal store: the energy left at this mission's landing, J (None with a pack: its
+    /// `landing_soc` says it).
+    pub landing_energy: Option<f64>,
+    /// Ideal store: the energy left once the reserve is kept, J (negative: short by that much).
+    pub reserve_margin: Option<f64>,
+    /// Whether the route flies with its reserve, every limit kept.
+    pub feasible: bool,
 }
 
 impl MissionResult {
@@ -234,10 +250,15 @@ pub fn evaluate(
     let mut main = fly_mission(aircraft, params, Mission::Main, landing, settings, eta);
     let mut reserve = fly_mission(aircraft, params, Mission::Reserve, landing, settings, eta);
     let budget = Budget::of(aircraft.battery_energy, params, eta, &main, &reserve);
-    main.set_cruise(budget.range / budget.v);
-    reserve.set_cruise(budget.reserve.duration(budget.range_kept / budget.v));
-    let pack =
-        aircraft.pack.as_ref().map(|p| fly_pack(p, [&mut main, &mut reserve], eta, &budget, settings.keep_traces));
+    // A given distance: the cruise is what the transitions leave of it.
+    let route = (params.distance_km > 0.0).then(|| route_cruise(params, &main, budget.v));
+    let route_cruise_s = route.as_ref().map(|r| r.as_ref().map_or(0.0, |s| *s));
+    main.set_cruise(route_cruise_s.unwrap_or(budget.range / budget.v));
+    reserve.set_cruise(budget.reserve.duration(route_cruise_s.unwrap_or(budget.range_kept / budget.v)));
+    let pack = aircraft
+        .pack
+        .as_ref()
+        .map(|p| fly_pack(p, [&mut main, &mut reserve], eta, &budget, route_cruise_s, settings.keep_traces));
     let common = Common {
         landing,
         eta,
@@ -247,10 +268,79 @@ pub fn evaluate(
         unflyable: unflyable.as_deref(),
         params,
     };
-    let main = common.result(Mission::Main, main, budget.range, Some(budget.range_kept));
-    let reserve_range = budget.reserve.duration(budget.range_kept / budget.v) * budget.v_res;
-    let reserve = common.result(Mission::Reserve, reserve, reserve_range, None);
+    let mut main = common.result(Mission::Main, main, budget.range, Some(budget.range_kept));
+    let reserve_cruise_s = budget.reserve.duration(route_cruise_s.unwrap_or(budget.range_kept / budget.v));
+    let mut reserve = common.result(Mission::Reserve, reserve, reserve_cruise_s * budget.v_res, None);
+    if let Some(route) = route {
+        judge_route(params, &budget, pack.as_ref(), route, [&mut main, &mut reserve]);
+    }
     (main, reserve)
+}
+
+/// The main cruise of a mission of `params.distance_km`, s: the ground distance less what the
+/// non-cruise segments cover, at the cruise speed; or why there is none.
+fn route_cruise(params: &MissionParams, main: &Flown, v: f64) -> Result<f64, String> {
+    let transitions: f64 = main.segments.iter().filter(|s| s.kind != SegmentKind::Cruise).map(|s| s.distance).sum();
+    let cruise = params.distance_km * 1e3 - transitions;
+    if cruise < 0.0 {
+        Err(format!(
+            "route: the transitions alone cover {:.2} km, past the {} km route",
+            transitions / 1e3,
+            params.distance_km
+        ))
+    } else {
+        Ok(cruise / v)
+    }
+}
+
+/// The route's verdict on both missions: the energy left at each landing and once the reserve
+/// is kept (the ideal store), or the pack's pass at the route's cruise; a route that cannot be
+/// flown fails both rows with the reason.
+fn judge_route(
+    params: &MissionParams,
+    budget: &Budget,
+    pack: Option<&super::pack::PackRun>,
+    route: Result<f64, String>,
+    missions: [&mut MissionResult; 2],
+) {
+    let [main, reserve] = missions;
+    let distance = params.distance_km * 1e3;
+    let (main_used, reserve_used) = (main.total_energy, reserve.total_energy);
+    // What the reserve rule keeps: its mission's energy, or a share of the store.
+    let need = match budget.reserve {
+        ReserveCruise::EnergyLeft(share) => share * budget.energy,
+        _ => reserve_used,
+    };
+    let margin = budget.energy - main_used - need;
+    let (feasible, why) = match (&route, pack) {
+        (Err(msg), _) => (false, Some(msg.clone())),
+        // The pack's own verdict names the limit (`Common::result`).
+        (Ok(_), Some(p)) => (p.feasible, None),
+        (Ok(_), None) if margin >= 0.0 => (true, None),
+        (Ok(_), None) => (
+            false,
+            Some(format!(
+                "route: {:.1} kWh with its reserve, {:.1} kWh in the store (short by {:.1} kWh)",
+                (main_used + need) / 3.6e6,
+                budget.energy / 3.6e6,
+                -margin / 3.6e6
+            )),
+        ),
+    };
+    let ideal = pack.is_none();
+    for (r, left) in
+        [(&mut *main, budget.energy - main_used), (&mut *reserve, budget.energy - main_used - reserve_used)]
+    {
+        r.route = Some(Route {
+            distance,
+            landing_energy: ideal.then_some(left),
+            reserve_margin: ideal.then_some(margin),
+            feasible,
+        });
+        if let Some(msg) = &why {
+            r.fail(msg.clone());
+        }
+    }
 }
 
 /// The aircraft with its level-cruise incidence solved for these parameters where its file asks
@@ -411,17 +501,16 @@ fn fly_pack(
     missions: [&mut Flown; 2],
     eta: f64,
     budget: &Budget,
+    route_cruise_s: Option<f64>,
     keep_traces: bool,
 ) -> super::pack::PackRun {
     let [main, reserve] = missions;
-    let run = super::pack::fly(
-        pack,
-        [&main.segments, &reserve.segments],
-        eta,
-        budget.reserve,
-        budget.range_kept / budget.v,
-        keep_traces,
-    );
+    let flown = [&main.segments[..], &reserve.segments[..]];
+    let run = match route_cruise_s {
+        // A route's cruise is given: the pack flies it, or says where it cannot.
+        Some(cruise_s) => super::pack::fly_at(pack, flown, eta, budget.reserve, cruise_s, keep_traces),
+        None => super::pack::fly(pack, flown, eta, budget.reserve, budget.range_kept / budget.v, keep_traces),
+    };
     main.set_cruise(run.cruise_s);
     reserve.set_cruise(budget.reserve.duration(run.cruise_s));
     for (flown, points) in [(main, &run.points[0]), (reserve, &run.points[1])] {
@@ -480,14 +569,22 @@ impl Common<'_> {
             pack: self.pack.filter(|_| mi == 0 || !matches!(reserve, ReserveCruise::EnergyLeft(_))).map(|p| {
                 // A pack that cannot fly the mission has no landing charge (its pass ran on
                 // past the limit: the charge it reached is no state of the cells).
+                // A route's pass that only lands below the floor keeps a real charge.
                 let s = p.summaries[mi];
-                super::pack::PackSummary { landing_soc: if p.feasible { s.landing_soc } else { f64::NAN }, ..s }
+                let floor_only = p.binding.as_ref().is_some_and(|b| b.names == "soc_floor");
+                let real = p.feasible || (self.params.distance_km > 0.0 && floor_only && s.landing_soc >= 0.0);
+                super::pack::PackSummary { landing_soc: if real { s.landing_soc } else { f64::NAN }, ..s }
             }),
-            battery_range: self.pack.filter(|_| mi == 0).map(|p| p.cruise_s * self.budget.v),
+            // The cruise a pack allows (a route's pack flies the route's, not the longest).
+            battery_range: self
+                .pack
+                .filter(|_| mi == 0 && self.params.distance_km == 0.0)
+                .map(|p| p.cruise_s * self.budget.v),
             binding: self.pack.and_then(|p| p.binding.clone()),
             reserve_rule: self.params.reserve_rule.describe(self.params.reserve_range_fraction),
             cruise_speed: self.params.speed(mission),
             oei_ok: None,
+            route: None,
         };
         if let Some(msg) = self.unflyable {
             r.fail(msg.to_string());

@@ -200,6 +200,29 @@ fn pass(
     Ok(out)
 }
 
+/// The pack over both missions at a main cruise of `cruise_s` (a route's): feasible when every
+/// limit holds and the last landing keeps the floor; the limit met first otherwise.
+pub fn fly_at(
+    pack: &Pack,
+    missions: [&[SegmentResult]; 2],
+    eta: f64,
+    reserve: ReserveCruise,
+    cruise_s: f64,
+    record: bool,
+) -> PackRun {
+    let p = match pass(pack, missions, eta, cruise_s.max(0.0), reserve, record, None, false) {
+        Ok(p) => p,
+        Err(_) => unreachable!("a pass that does not stop runs to the end"),
+    };
+    PackRun {
+        feasible: p.violation.is_none(),
+        cruise_s,
+        binding: p.violation.clone(),
+        summaries: p.summaries,
+        points: p.points,
+    }
+}
+
 /// The longest main cruise the pack allows, to a millisecond. The floor usually binds: the
 /// state of charge at the reserve's landing falls smoothly and nearly linearly with the cruise,
 /// so Newton's method from the ideal store's cruise (`guess`), the slope carried by each pass,

@@ -268,6 +268,9 @@ pub struct MissionParams {
     pub limit_resolution_s: f64,
     /// The vertiport's elevation and the day's temperature (`[conditions]`).
     pub conditions: Conditions,
+    /// A main mission of this ground distance, km: its cruise is what the transitions leave of
+    /// it, and the battery is judged against it (0, the default: the cruise the battery allows).
+    pub distance_km: f64,
 }
 
 impl Default for MissionParams {
@@ -302,6 +305,7 @@ impl Default for MissionParams {
             max_dt_s: 10.0,
             limit_resolution_s: 0.05,
             conditions: Conditions::default(),
+            distance_km: 0.0,
         }
     }
 }
@@ -397,6 +401,15 @@ impl MissionParams {
             return Err((
                 "conditions.isa_offset_k".into(),
                 format!("must be within [-60, 60] K of the ISA's temperature, got {}", Num(c.isa_offset_k)),
+            ));
+        }
+        if !(self.distance_km.is_finite() && (0.0..=20_000.0).contains(&self.distance_km)) {
+            return Err((
+                "distance_km".into(),
+                format!(
+                    "must be within [0, 20000] km (0: as far as the battery allows), got {}",
+                    Num(self.distance_km)
+                ),
             ));
         }
         positive("non_vertical_sink_mps", self.non_vertical_sink_mps)?;

@@ -277,7 +277,26 @@ impl Builder<'_> {
                 rows.iter().map(|x| {
                     x.m.and_then(|m| m.pack).filter(|p| p.peak_temperature > 0.0).map(|p| p.peak_temperature - 273.15)
                 }),
-            );
+            )
+            // The mission's duration, every segment (the main one's is the block time).
+            .float(
+                "block_time_s",
+                "s",
+                rows.iter().map(|x| x.m.map(|m| m.segments.iter().map(|s| s.duration).sum::<f64>())),
+            )
+            // A mission of a given distance (`mission.distance_km`): null for range-max missions.
+            .float("route_distance_km", "km", rows.iter().map(|x| x.m.and_then(|m| m.route).map(|r| r.distance / 1e3)))
+            .float(
+                "landing_energy_kwh",
+                "kWh",
+                rows.iter().map(|x| x.m.and_then(|m| m.route).and_then(|r| r.landing_energy).map(|e| e / 3.6e6)),
+            )
+            .float(
+                "reserve_margin_kwh",
+                "kWh",
+                rows.iter().map(|x| x.m.and_then(|m| m.route).and_then(|r| r.reserve_margin).map(|e| e / 3.6e6)),
+            )
+            .boolean("feasible", rows.iter().map(|x| x.m.and_then(|m| m.route).map(|r| r.feasible)));
         // The preset's citation where the run names one and the case does not sweep the rule.
         let label = |r: &CaseResult, m: &MissionResult| {
             let swept = self
