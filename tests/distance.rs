@@ -90,3 +90,67 @@ fn a_distance_the_model_cannot_mean_is_refused() {
     p.distance_km = f64::NAN;
     assert!(p.validate().is_err());
 }
+
+fn evtol() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_evtol"))
+}
+
+/// A text or number column of a run's table as text, in row order.
+fn texts(path: &Path, name: &str) -> Vec<String> {
+    use arrow::array::{Array, StringArray};
+    let file = std::fs::File::open(path).unwrap();
+    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap().build().unwrap();
+    let mut out = Vec::new();
+    for batch in reader {
+        let batch = batch.unwrap();
+        let c = batch.column_by_name(name).unwrap_or_else(|| panic!("{}: no column {name}", path.display()));
+        let c = arrow::compute::cast(c, &arrow::datatypes::DataType::Utf8).unwrap();
+        let c = c.as_any().downcast_ref::<StringArray>().unwrap();
+        out.extend((0..c.len()).map(|i| c.value(i).to_string()));
+    }
+    out
+}
+
+#[test]
+fn a_sweep_table_flies_a_case_per_row_labelled_in_every_table() {
+    let dir = std::env::temp_dir().join(format!("evtol-routes-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("routes.csv"),
+        "# a network kept as a file\nroute,mission.distance_km,conditions.elevation_m\nshort-low,40,0\nlong-high,90,1600\n",
+    )
+    .unwrap();
+    let catalog = Path::new(env!("CARGO_MANIFEST_DIR")).join("catalog");
+    let pipeline = |table: &str| {
+        let p = dir.join("routes.toml");
+        let body = format!(
+            "catalog = {:?}\naircraft = [\"s4-like\"]\natmosphere = \"isa\"\n[outputs]\ntraces = false\nrotors = false\n\
+             [[sweep]]\ntable = \"{table}\"\n",
+            catalog.display().to_string()
+        );
+        std::fs::write(&p, body).unwrap();
+        evtol().arg("run").arg(&p).arg("--out").arg(dir.join("out")).arg("--quiet").output().unwrap()
+    };
+    let o = pipeline("routes.csv");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.join("out");
+    // Two rows, two cases, main and reserve each; the label in the summary, segment and fleet tables.
+    assert_eq!(texts(&out.join("summary.parquet"), "p_route"), ["short-low", "short-low", "long-high", "long-high"]);
+    assert_eq!(texts(&out.join("fleet.parquet"), "p_route").len(), 4);
+    assert!(texts(&out.join("segments.parquet"), "p_route").iter().all(|r| r == "short-low" || r == "long-high"));
+    assert_eq!(texts(&out.join("summary.parquet"), "route_distance_km"), ["40.0", "40.0", "90.0", "90.0"]);
+    assert_eq!(texts(&out.join("summary.parquet"), "p_conditions_elevation_m"), ["0.0", "0.0", "1600.0", "1600.0"]);
+    // A row short of a value, and a column that names no parameter: refused, naming them.
+    std::fs::write(dir.join("bad.csv"), "route,mission.distance_km\nshort\n").unwrap();
+    let o = pipeline("bad.csv");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("sweep[0].table") && err.contains("bad.csv: line 2: 1 values for 2 columns"), "{err}");
+    std::fs::write(dir.join("typo.csv"), "mission.distanse_km\n40\n").unwrap();
+    let o = pipeline("typo.csv");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("mission.distanse_km") && err.contains("no such mission parameter"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -47,7 +47,12 @@ pub struct SweepSpec {
     #[serde(default)]
     pub mode: Combine,
     /// Parameter path -> values; combined in name order.
+    #[serde(default)]
     pub parameters: BTreeMap<String, Values>,
+    /// Or a CSV file of them (relative to the pipeline file): a column per parameter path, a
+    /// case per row (its values together, as `zip`), and an optional `route` column that labels
+    /// the row's cases in every table (`p_route`). A network kept as a file.
+    pub table: Option<String>,
 }
 
 /// What a run writes besides the summaries.

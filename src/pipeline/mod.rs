@@ -148,6 +148,15 @@ pub struct Plan {
     pub reserve_label: Option<String>,
 }
 
+/// How a sweep block combines: a table's rows are its cases.
+fn mode_of(s: &file::SweepSpec) -> variants::Combine {
+    if s.table.is_some() {
+        variants::Combine::Zip
+    } else {
+        s.mode
+    }
+}
+
 /// The SHA-256 of some bytes, in hex.
 pub fn hex(bytes: &[u8]) -> String {
     Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
@@ -252,8 +261,15 @@ impl Plan {
     /// combinations (or the baseline alone when none matches).
     fn expand(&mut self, spec: &PipelineSpec, memory: u64) -> Result<(), (String, String)> {
         let mut values = Vec::new();
+        let dir = self.path.parent().unwrap_or(Path::new("."));
         for (i, s) in spec.sweep.iter().enumerate() {
             let mut params = Vec::new();
+            if let Some(t) = &s.table {
+                if !s.parameters.is_empty() {
+                    return Err((format!("sweep[{i}]"), "give parameters or a table, not both".into()));
+                }
+                params = variants::read_table(&dir.join(t)).map_err(|r| (format!("sweep[{i}].table"), r))?;
+            }
             for (p, v) in &s.parameters {
                 params.push((p.clone(), v.expand().map_err(|r| (format!("sweep[{i}].parameters.{p}"), r))?));
             }
@@ -265,7 +281,7 @@ impl Plan {
             let mut n: usize = 0;
             for (s, params) in spec.sweep.iter().zip(&values) {
                 if s.aircraft.as_ref().is_none_or(|f| f.iter().any(|p| matches(p, &entry.id))) {
-                    n = n.saturating_add(variants::count(params, s.mode).unwrap_or(usize::MAX));
+                    n = n.saturating_add(variants::count(params, mode_of(s)).unwrap_or(usize::MAX));
                 }
             }
             total = total.saturating_add(n.max(1));
@@ -289,7 +305,7 @@ impl Plan {
         }
         let mut blocks = Vec::new();
         for (i, (s, params)) in spec.sweep.iter().zip(&values).enumerate() {
-            let combos = variants::combinations(params, s.mode).map_err(|r| (format!("sweep[{i}]"), r))?;
+            let combos = variants::combinations(params, mode_of(s)).map_err(|r| (format!("sweep[{i}]"), r))?;
             blocks.push((s.aircraft.clone(), combos));
         }
         // A pattern that names no aircraft of the run is a typo, not a no-op.
@@ -397,6 +413,9 @@ impl Plan {
     /// A parameter path must name a field that exists (for the aircraft it is applied to).
     fn check_path(&self, entry: &AircraftEntry, path: &str, value: &Param) -> Result<(), (String, String)> {
         let field = format!("parameter {path}");
+        if path == variants::ROUTE {
+            return Ok(());
+        }
         if variants::is_mission(path) {
             return match variants::get_mission(&self.params, path) {
                 Some(_) => Ok(()),
@@ -449,7 +468,7 @@ impl Plan {
         let mut table = entry.table.clone().map_err(|e| e.to_string())?;
         let mut params = self.params;
         let assigned = self.assignments(case);
-        for (p, v) in &assigned {
+        for (p, v) in assigned.iter().filter(|(p, _)| &**p != variants::ROUTE) {
             if variants::is_mission(p) {
                 params = variants::set_mission(&params, p, v)
                     .map_err(|r| format!("{}: {p} = {v}: {r}", self.path.display()))?;

@@ -217,6 +217,55 @@ pub fn case_id(aircraft: &str, params: &[(Name, Param)]) -> String {
     h.finalize()[..6].iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// A sweep table's label column: not a parameter of the aircraft or the missions, but carried
+/// with its cases into every table (`p_route`).
+pub const ROUTE: &str = "route";
+
+/// Most rows of a sweep table.
+const MAX_TABLE_ROWS: usize = 1_000_000;
+
+/// A sweep table (CSV): its header names parameter paths (and perhaps `route`), each row a
+/// case's values, a number where it reads as one, text otherwise. (path, values) per column.
+pub fn read_table(path: &std::path::Path) -> Result<Vec<(String, Vec<Param>)>, String> {
+    let shown = path.display();
+    let text = crate::catalog::read_text(path, 64 << 20).map_err(|e| format!("{shown}: {e}"))?;
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (_, header) = lines.next().ok_or_else(|| format!("{shown}: empty table"))?;
+    let names: Vec<String> = header.split(',').map(|h| h.trim().to_string()).collect();
+    for (i, n) in names.iter().enumerate() {
+        if n.is_empty() || names[..i].contains(n) {
+            return Err(format!(
+                "{shown}: header: column {} is {}",
+                i + 1,
+                if n.is_empty() { "empty" } else { "repeated" }
+            ));
+        }
+    }
+    let mut columns: Vec<Vec<Param>> = vec![Vec::new(); names.len()];
+    for (line, row) in lines {
+        let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+        if cells.len() != names.len() {
+            return Err(format!("{shown}: line {}: {} values for {} columns", line + 1, cells.len(), names.len()));
+        }
+        for (j, cell) in cells.iter().enumerate() {
+            let value = match cell.parse::<f64>() {
+                Ok(v) if v.is_finite() => Param::Num(v),
+                Ok(_) => return Err(format!("{shown}: line {}: {}: not a finite number", line + 1, names[j])),
+                Err(_) if cell.is_empty() => return Err(format!("{shown}: line {}: {}: empty", line + 1, names[j])),
+                Err(_) => Param::Text(cell.to_string()),
+            };
+            columns[j].push(value);
+        }
+        if columns[0].len() > MAX_TABLE_ROWS {
+            return Err(format!("{shown}: more than {MAX_TABLE_ROWS} rows"));
+        }
+    }
+    if columns[0].is_empty() {
+        return Err(format!("{shown}: a header and no rows"));
+    }
+    Ok(names.into_iter().zip(columns).collect())
+}
+
 /// Column name of a parameter in the outputs: `p_` and the path with non-alphanumerics as `_`.
 pub fn column_name(path: &str) -> String {
     let body: String =
