@@ -143,7 +143,7 @@ fn conditions_the_model_cannot_mean_are_refused() {
 
 #[test]
 fn a_tip_speed_past_mach_0_9_in_cold_high_air_fails_the_case_naming_it() {
-    // The S4-like with tips at 280 m/s: Mach 0.82 at sea level, under the catalog's 0.9
+    // The S4-like with tips at 250 m/s: Mach 0.73 at sea level, under the catalog's 0.9
     // (306.3 m/s). 457.2 m above a 6,000 m vertiport on an ISA-60 day the air is at 186.2 K,
     // sound at 273.5 m/s, and 0.9 of it is 246.2 m/s: past it, the case fails and names why.
     let cold = Atmosphere::ISA.at(6000.0, -60.0);
@@ -157,7 +157,7 @@ fn a_tip_speed_past_mach_0_9_in_cold_high_air_fails_the_case_naming_it() {
     let text = std::fs::read_to_string("catalog/s4-like.toml").unwrap();
     let fast: String = text
         .lines()
-        .map(|l| if l.starts_with("tip_speed_mps") { "tip_speed_mps = 280\n".to_string() } else { format!("{l}\n") })
+        .map(|l| if l.starts_with("tip_speed_mps") { "tip_speed_mps = 250\n".to_string() } else { format!("{l}\n") })
         .collect();
     std::fs::write(dir.join("cat/fast.toml"), fast).unwrap();
     let pipeline = |body: &str| {
@@ -168,9 +168,46 @@ fn a_tip_speed_past_mach_0_9_in_cold_high_air_fails_the_case_naming_it() {
     let o = pipeline("[conditions]\nelevation_m = 6000\nisa_offset_k = -60\n");
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
     assert_eq!(o.status.code(), Some(3), "the case fails, the run writes: {err}");
-    assert!(err.contains("rotors.") && err.contains("tip_speed_mps: 280 m/s is tip Mach 1.024"), "{err}");
-    // At sea level on a standard day the same aircraft flies.
+    assert!(err.contains("rotors.") && err.contains("tip_speed_mps: 250 m/s is tip Mach 0.914"), "{err}");
+    // At sea level on a standard day its hover tips pass; its advancing tips do not, once the
+    // transitions' in-plane speed passes 56 m/s (250 + 56.3 = 306.3 m/s): those steps fail.
     let o = pipeline("");
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(!err.contains("is tip Mach") && err.contains("tip_mach in transition_climb"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_advancing_tip_past_mach_0_9_fails_the_step_as_tip_mach() {
+    // The Alia-250-like's lift rotors turning at 280 m/s (Mach 0.82 in hover at sea level,
+    // accepted) meet the air edgewise as the transition climb speeds up: past 26.3 m/s their
+    // advancing tip is past 0.9 x 340.294 = 306.3 m/s, while they still carry the weight. At
+    // the catalog's 182.88 m/s the tip would need 123 m/s of flight speed.
+    use evtol_mission::mission::evaluate::{evaluate, Settings, Status};
+    use evtol_mission::mission::fly::flag;
+    use evtol_mission::mission::plan::MissionParams;
+    use evtol_mission::vocab::{Landing, SegmentKind};
+    let text = std::fs::read_to_string("catalog/alia-250-like.toml").unwrap();
+    let fast: String = text
+        .lines()
+        .map(|l| if l.starts_with("tip_speed_mps") { "tip_speed_mps = 280\n".to_string() } else { format!("{l}\n") })
+        .collect();
+    let dir = tmp("advancing");
+    std::fs::create_dir_all(dir.join("airfoils")).unwrap();
+    for f in std::fs::read_dir("catalog/airfoils").unwrap().flatten() {
+        std::fs::copy(f.path(), dir.join("airfoils").join(f.file_name())).unwrap();
+    }
+    std::fs::write(dir.join("fast.toml"), fast).unwrap();
+    let settings = Settings { atmosphere: Atmosphere::ISA, ..Settings::default() };
+    let fly = |a: &catalog::Aircraft| evaluate(a, &MissionParams::default(), Landing::NonVertical, settings).0;
+    let main = fly(&catalog::load(&dir.join("fast.toml")).unwrap());
+    assert_eq!(main.status, Status::Failed);
+    assert!(main.reason.contains("tip_mach in transition_climb"), "{}", main.reason);
+    let climb = main.segments.iter().find(|s| s.kind == SegmentKind::TransitionClimb).unwrap();
+    assert!(climb.flags & flag::TIP_MACH != 0);
+    // The shipped file's tips fly the same mission with no such step.
+    let shipped = fly(&catalog::load(Path::new("catalog/alia-250-like.toml")).unwrap());
+    assert!(shipped.segments.iter().all(|s| s.flags & flag::TIP_MACH == 0), "{}", shipped.reason);
     let _ = std::fs::remove_dir_all(&dir);
 }

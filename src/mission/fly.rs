@@ -22,8 +22,11 @@ pub mod flag {
     pub const BLADE_STALL: u32 = 8;
     /// A rotor's shaft power passes its motor rating (`max_power_kw`).
     pub const POWER_LIMIT: u32 = 16;
+    /// A turning rotor's advancing tip, tip speed plus in-plane speed, passes Mach 0.9 of the
+    /// local air (`catalog::MAX_TIP_MACH`): past it Eq. 4's constant C_d0 no longer holds.
+    pub const TIP_MACH: u32 = 32;
     /// The flags that fail a step (and with it the mission).
-    pub const FAILING: u32 = NO_TRIM | THRUST_LIMIT | BLADE_STALL | POWER_LIMIT;
+    pub const FAILING: u32 = NO_TRIM | THRUST_LIMIT | BLADE_STALL | POWER_LIMIT | TIP_MACH;
     /// A rotor descends through its own wake (the vortex-ring band, modelled by the empirical
     /// inflow of `rotor::induced_inflow`): a state a pilot avoids, counted, not a failure.
     pub const VORTEX_RING: u32 = 4;
@@ -44,6 +47,9 @@ pub mod flag {
         }
         if bits & POWER_LIMIT != 0 {
             v.push("power_limit");
+        }
+        if bits & TIP_MACH != 0 {
+            v.push("tip_mach");
         }
         v
     }
@@ -260,6 +266,7 @@ fn record(
     full: bool,
 ) -> (f64, u32, f64) {
     let rho = atmosphere.density(s.h);
+    let fastest_tip = crate::catalog::MAX_TIP_MACH * atmosphere.speed_of_sound(s.h);
     let mut power = 0.0;
     let mut flags = s.flags;
     let mut ratio = 0.0f64;
@@ -304,6 +311,9 @@ fn record(
         }
         if g.max_power.is_some_and(|m| p.total > m * (1.0 + 1e-12)) {
             flags |= flag::POWER_LIMIT;
+        }
+        if op.thrust >= crate::physics::rotor::STOPPED_N && vt + op.inplane_velocity > fastest_tip {
+            flags |= flag::TIP_MACH;
         }
         ratio = ratio.max(op.thrust / g.max_thrust).max(g.max_power.map_or(0.0, |m| p.total / m));
         let n = g.count as f64;

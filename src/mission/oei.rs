@@ -29,7 +29,7 @@ pub struct Row {
     pub infeasible_steps: usize,
     /// Time of the first step that cannot be flown, from the segment's start, s.
     pub first_infeasible_t: Option<f64>,
-    /// Why, in flag names (no_trim, thrust_limit, blade_stall, power_limit).
+    /// Why, in flag names (no_trim, thrust_limit, blade_stall, power_limit, tip_mach).
     pub reason: String,
     /// Over the steps that trim: the least thrust margin of the remaining rotors, 1 - T / T_max,
     /// and the peak drawn power, W (None where no step trims).
