@@ -211,3 +211,57 @@ fn an_advancing_tip_past_mach_0_9_fails_the_step_as_tip_mach() {
     assert!(shipped.segments.iter().all(|s| s.flags & flag::TIP_MACH == 0), "{}", shipped.reason);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_headwind_slows_the_cruise_over_the_ground_and_blows_on_the_hover() {
+    // The cruise flies at its airspeed V = 70 m/s whatever the wind, so at the same power; over
+    // the ground it makes V - w. For the same cruise energy the ground distance is (V - w) / V of
+    // the still-air one.
+    use evtol_mission::mission::evaluate::{evaluate, Settings};
+    use evtol_mission::mission::plan::{Conditions, MissionParams};
+    use evtol_mission::vocab::{Landing, SegmentKind};
+    let a = catalog::load(Path::new("catalog/s4-like.toml")).unwrap();
+    let fly = |w: f64| {
+        let params = MissionParams {
+            conditions: Conditions { headwind_mps: w, ..Conditions::default() },
+            ..MissionParams::default()
+        };
+        evaluate(&a, &params, Landing::Vertical, Settings::default()).0
+    };
+    let cruise = |m: &evtol_mission::mission::evaluate::MissionResult| {
+        let s = m.segments.iter().find(|s| s.kind == SegmentKind::Cruise).unwrap().clone();
+        (s.energy / s.duration, s.distance / s.duration, s.distance / s.energy)
+    };
+    let still = fly(0.0);
+    for w in [10.0, -10.0] {
+        let windy = fly(w);
+        let ((p0, v0, d0), (p, v, d)) = (cruise(&still), cruise(&windy));
+        assert!((p / p0 - 1.0).abs() < 1e-9, "the same airspeed, the same power: {p} against {p0}");
+        assert!((v0 - 70.0).abs() < 1e-9 && (v - (70.0 - w)).abs() < 1e-9, "ground speed {v} (still air {v0})");
+        assert!((d / d0 - (70.0 - w) / 70.0).abs() < 1e-6, "ground distance per joule: {d} against {d0}");
+        assert!((still.cruise_rotor_power / windy.cruise_rotor_power - 1.0).abs() < 1e-9);
+    }
+    // In the hover climb the rotors meet the wind edgewise and the wing meets it too: the hover
+    // draws another power than in still air (for this layout, less: the edgewise flow eases the
+    // induced power, as translational lift does) and the wing lifts.
+    let windy = fly(10.0);
+    let hover = |m: &evtol_mission::mission::evaluate::MissionResult| {
+        m.segments.iter().find(|s| s.kind == SegmentKind::HoverClimb).unwrap().energy
+    };
+    assert!(hover(&windy) < hover(&still) * 0.999, "{} against {}", hover(&windy), hover(&still));
+    let params = MissionParams {
+        conditions: Conditions { headwind_mps: 10.0, ..Conditions::default() },
+        ..MissionParams::default()
+    };
+    let settings = Settings { keep_traces: true, ..Settings::default() };
+    let (main, _) = evaluate(&a, &params, Landing::Vertical, settings);
+    let climb = main.segments.iter().find(|s| s.kind == SegmentKind::HoverClimb).unwrap();
+    assert!(climb.trace.lift[0].abs() > 1.0, "the wing lifts in a 10 m/s wind at rest: {}", climb.trace.lift[0]);
+    assert_eq!(climb.trace.vx[0], 0.0, "at rest over the ground");
+    // A wind at the cruise speed would not make way: refused.
+    let mut p = MissionParams::default();
+    p.conditions.headwind_mps = 70.0;
+    let (field, reason) = p.validate().unwrap_err();
+    assert_eq!(field, "conditions.headwind_mps");
+    assert!(reason.contains("below the slowest cruise speed (70 m/s"), "{reason}");
+}

@@ -453,7 +453,8 @@ struct Budget {
 
 impl Budget {
     fn of(energy: f64, params: &MissionParams, eta: f64, main: &Flown, reserve: &Flown) -> Self {
-        let v = params.cruise_speed_mps;
+        // Over the ground: distances are ground speed x time.
+        let v = params.ground_speed(Mission::Main);
         let f = params.reserve_range_fraction;
         let (main_nc, res_nc) = (main.noncruise, reserve.noncruise);
         let (main_pd, res_pd) = (main.cruise_power / eta, reserve.cruise_power / eta);
@@ -462,7 +463,7 @@ impl Budget {
         let range = (main_cruise_energy / main_pd * v).max(0.0);
         // Keeping the reserve, Table 1's: E = E_nc,main + E_nc,res + R (P_main + f P_res) / V;
         // a time or distance rule's fixed reserve cruise T: E = E_nc,main + E_nc,res + P_res T + R P_main / V.
-        let v_res = params.speed(Mission::Reserve);
+        let v_res = params.ground_speed(Mission::Reserve);
         let reserve_cruise = params.reserve_rule.cruise(f, v_res);
         let range_kept = match reserve_cruise {
             ReserveCruise::Fraction(f) => (energy - main_nc - res_nc) * v / (main_pd + f * res_pd),

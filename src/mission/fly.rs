@@ -163,7 +163,10 @@ impl SegmentResult {
 struct Step {
     t: f64,
     h: f64,
+    /// Ground speed, m/s (the trajectory's).
     vx: f64,
+    /// Airspeed along the track, m/s: the ground speed plus the headwind.
+    va: f64,
     vz: f64,
     ax: f64,
     az: f64,
@@ -205,7 +208,9 @@ fn step(
     let weight = m * G;
     // Eq. 16: rotors supply m a - (wing + fuselage) - weight; aero forces act at the CG.
     let need = |w: &WingState| [m * ax - w.force_x, m * az + weight - w.force_z, 0.0];
-    let flow = Flow::new(vx, vz);
+    // The wing and the rotors meet the air: the ground speed plus the headwind.
+    let va = vx + atmosphere.headwind;
+    let flow = Flow::new(va, vz);
     let (trim, wing) = match plan.attitude {
         Attitude::Fixed(p) => {
             let wing = aircraft.wing.state_in(&flow, p, rho);
@@ -238,7 +243,7 @@ fn step(
             flags |= flag::THRUST_LIMIT;
         }
     }
-    Step { t, h: alt.value, vx, vz, ax, az, wing, trim, imbalance, flags }
+    Step { t, h: alt.value, vx, va, vz, ax, az, wing, trim, imbalance, flags }
 }
 
 /// What a flown segment keeps of its steps.
@@ -298,8 +303,8 @@ fn record(
             if thrust >= crate::physics::rotor::STOPPED_N { (th.x / magnitude, th.z / magnitude) } else { (0.0, 0.0) };
         let op = OperatingPoint {
             thrust,
-            axial_velocity: s.vx * nc + s.vz * ns,
-            inplane_velocity: (s.vx * ns - s.vz * nc).abs(),
+            axial_velocity: s.va * nc + s.vz * ns,
+            inplane_velocity: (s.va * ns - s.vz * nc).abs(),
             density: rho,
         };
         let (p, vt, stall) = g.power(&op);

@@ -221,12 +221,21 @@ pub struct Conditions {
     pub elevation_m: f64,
     /// The day's temperature above the ISA's, K (ISA+20: 20).
     pub isa_offset_k: f64,
+    /// The wind along the track, m/s: positive a headwind, negative a tailwind. The missions'
+    /// speeds are airspeeds; their trajectories and distances are over the ground.
+    pub headwind_mps: f64,
 }
 
 impl Conditions {
     /// The air of these conditions in the atmosphere model `base`.
     pub fn air(&self, base: Atmosphere) -> Atmosphere {
-        base.at(self.elevation_m, self.isa_offset_k)
+        base.at(self.elevation_m, self.isa_offset_k).with_headwind(self.headwind_mps)
+    }
+
+    /// Whether the air's state differs from the standard sea level's (what the paper's constant
+    /// density would ignore; the wind it does not).
+    pub fn hot_or_high(&self) -> bool {
+        self.elevation_m != 0.0 || self.isa_offset_k != 0.0
     }
 }
 
@@ -321,7 +330,12 @@ impl MissionParams {
         }
     }
 
-    /// The cruise speed of a mission, m/s.
+    /// The ground speed of a mission's cruise, m/s: its airspeed less the headwind.
+    pub fn ground_speed(&self, mission: Mission) -> f64 {
+        self.speed(mission) - self.conditions.headwind_mps
+    }
+
+    /// The cruise speed of a mission (its airspeed), m/s.
     pub fn speed(&self, mission: Mission) -> f64 {
         match mission {
             Mission::Main => self.cruise_speed_mps,
@@ -412,6 +426,18 @@ impl MissionParams {
                 ),
             ));
         }
+        let w = c.headwind_mps;
+        let slowest = self.cruise_speed_mps.min(self.speed(Mission::Reserve));
+        if !(w.is_finite() && w.abs() <= 50.0 && w < slowest) {
+            return Err((
+                "conditions.headwind_mps".into(),
+                format!(
+                    "must be within [-50, 50] m/s and below the slowest cruise speed ({} m/s: it would not make way), got {}",
+                    Num(slowest),
+                    Num(w)
+                ),
+            ));
+        }
         positive("non_vertical_sink_mps", self.non_vertical_sink_mps)?;
         positive("non_vertical_pitch_speed_mps", self.non_vertical_pitch_speed_mps)?;
         if !(self.reserve_range_fraction.is_finite() && self.reserve_range_fraction >= 0.0) {
@@ -490,7 +516,8 @@ impl MissionParams {
     /// to 460); the reserve's shorter transitions scale Table 5's `a` by the duration ratio.
     pub fn plan(&self, mission: Mission, landing: Landing) -> Vec<SegmentPlan> {
         let leg = self.leg(mission);
-        let (h0, h1, v) = (self.hover_altitude_m, leg.cruise_altitude_m, self.speed(mission));
+        // Over the ground: the trajectory ends at the cruise's ground speed.
+        let (h0, h1, v) = (self.hover_altitude_m, leg.cruise_altitude_m, self.ground_speed(mission));
         let scale = |t: f64| t / self.main.transition_climb_s;
         let level = Attitude::Fixed(0.0);
         let climb_t = leg.transition_climb_s;

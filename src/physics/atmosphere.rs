@@ -34,23 +34,32 @@ pub struct Atmosphere {
     pub elevation: f64,
     /// Temperature above the ISA's at every altitude, K (ISA+20: 20).
     pub isa_offset: f64,
+    /// The wind along the track, toward the aircraft, m/s (negative: a tailwind): the air moves
+    /// at -headwind over the ground, so the airspeed is the ground speed plus it.
+    pub headwind: f64,
 }
 
 impl From<Model> for Atmosphere {
     fn from(model: Model) -> Self {
-        Atmosphere { model, elevation: 0.0, isa_offset: 0.0 }
+        Atmosphere { model, elevation: 0.0, isa_offset: 0.0, headwind: 0.0 }
     }
 }
 
 impl Atmosphere {
     /// The paper's: 1.225 kg/m^3 everywhere.
-    pub const PAPER: Atmosphere = Atmosphere { model: Model::PaperConstant, elevation: 0.0, isa_offset: 0.0 };
+    pub const PAPER: Atmosphere =
+        Atmosphere { model: Model::PaperConstant, elevation: 0.0, isa_offset: 0.0, headwind: 0.0 };
     /// The standard day at sea level.
-    pub const ISA: Atmosphere = Atmosphere { model: Model::Isa, elevation: 0.0, isa_offset: 0.0 };
+    pub const ISA: Atmosphere = Atmosphere { model: Model::Isa, elevation: 0.0, isa_offset: 0.0, headwind: 0.0 };
 
     /// The same model above a vertiport at `elevation` m on a day `isa_offset` K off standard.
     pub fn at(self, elevation: f64, isa_offset: f64) -> Atmosphere {
         Atmosphere { elevation, isa_offset, ..self }
+    }
+
+    /// The same air moving against the track at `headwind` m/s.
+    pub fn with_headwind(self, headwind: f64) -> Atmosphere {
+        Atmosphere { headwind, ..self }
     }
 
     /// Density at `h_m` above the vertiport, kg/m^3: ISO 2533's pressure at the pressure altitude

@@ -193,8 +193,7 @@ impl Plan {
         }
         spec.mission.conditions = spec.conditions;
         // The paper's constant density knows no elevation or temperature: they would be ignored.
-        let hot_or_high = spec.conditions != crate::mission::plan::Conditions::default();
-        if hot_or_high && spec.atmosphere == Model::PaperConstant {
+        if spec.conditions.hot_or_high() && spec.atmosphere == Model::PaperConstant {
             return Err(err(
                 "conditions",
                 "the paper's constant density (atmosphere = \"paper_constant\", the default) has no elevation or \
