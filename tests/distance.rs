@@ -154,3 +154,29 @@ fn a_sweep_table_flies_a_case_per_row_labelled_in_every_table() {
     assert!(err.contains("mission.distanse_km") && err.contains("no such mission parameter"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_shipped_route_network_flies_what_its_packs_reach() {
+    // pipelines/routes.toml: 9 routes x 3 aircraft. San Diego from Los Angeles (175.7 km) is past
+    // any of the packs' range with no reserve at all (114-129 km at sea level, docs/model.md);
+    // San Francisco-San Jose (48.6 km) leaves a 20-minute reserve for all three; a hot day at
+    // Denver costs charge.
+    let dir = std::env::temp_dir().join(format!("evtol-network-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = evtol().args(["run", "pipelines/routes.toml", "--quiet", "--out"]).arg(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(3), "some routes do not fly: {}", String::from_utf8_lossy(&o.stderr));
+    let summary = dir.join("summary.parquet");
+    let (aircraft, mission, route) =
+        (texts(&summary, "aircraft"), texts(&summary, "mission"), texts(&summary, "p_route"));
+    let (feasible, soc) = (texts(&summary, "feasible"), texts(&summary, "landing_soc"));
+    let main: Vec<usize> = (0..mission.len()).filter(|&i| mission[i] == "main").collect();
+    assert_eq!(main.len(), 27);
+    let at = |a: &str, r: &str| *main.iter().find(|&&i| aircraft[i] == a && route[i] == r).unwrap();
+    for a in ["alia-250-like-p42a", "s4-like-p42a", "vx4-like-p42a"] {
+        assert_eq!(feasible[at(a, "SFO-SJC")], "true", "{a}");
+        assert_eq!(feasible[at(a, "LAX-SAN")], "false", "{a}");
+        let charge = |r: &str| soc[at(a, r)].parse::<f64>().unwrap();
+        assert!(charge("DEN-APA-hot") < charge("DEN-APA"), "{a}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
