@@ -159,8 +159,8 @@ fn a_sweep_table_flies_a_case_per_row_labelled_in_every_table() {
 fn the_shipped_route_network_flies_what_its_packs_reach() {
     // pipelines/routes.toml: 9 routes x 3 aircraft. San Diego from Los Angeles (175.7 km) is past
     // any of the packs' range with no reserve at all (114-129 km at sea level, docs/model.md);
-    // San Francisco-San Jose (48.6 km) leaves a 20-minute reserve for all three; a hot day at
-    // Denver costs charge.
+    // San Francisco-San Jose (48.6 km) leaves B and C a 20-minute reserve; a hot day at Denver
+    // costs charge.
     let dir = std::env::temp_dir().join(format!("evtol-network-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let o = evtol().args(["run", "pipelines/routes.toml", "--quiet", "--out"]).arg(&dir).output().unwrap();
@@ -172,11 +172,26 @@ fn the_shipped_route_network_flies_what_its_packs_reach() {
     let main: Vec<usize> = (0..mission.len()).filter(|&i| mission[i] == "main").collect();
     assert_eq!(main.len(), 27);
     let at = |a: &str, r: &str| *main.iter().find(|&&i| aircraft[i] == a && route[i] == r).unwrap();
-    for a in ["alia-250-like-p42a", "s4-like-p42a", "vx4-like-p42a"] {
+    // The Alia-250-like's reserve transition climb cannot trim level in the ISA (from about
+    // 71 s): no route is feasible for it, and its main rows say why.
+    let reason = texts(&summary, "reason");
+    assert_eq!(feasible[at("alia-250-like-p42a", "SFO-SJC")], "false");
+    assert!(reason[at("alia-250-like-p42a", "SFO-SJC")].starts_with("route: the reserve fails (no_trim"));
+    for a in ["s4-like-p42a", "vx4-like-p42a"] {
         assert_eq!(feasible[at(a, "SFO-SJC")], "true", "{a}");
+    }
+    for a in ["alia-250-like-p42a", "s4-like-p42a", "vx4-like-p42a"] {
         assert_eq!(feasible[at(a, "LAX-SAN")], "false", "{a}");
         let charge = |r: &str| soc[at(a, r)].parse::<f64>().unwrap();
         assert!(charge("DEN-APA-hot") < charge("DEN-APA"), "{a}");
     }
+    // The report shows the matrix: a row per route, a column per aircraft.
+    let report = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let table = report.split("<table id=\"routes\">").nth(1).expect("a routes table").split("</table>").next().unwrap();
+    assert_eq!(table.matches("<tr>").count(), 1 + 9, "a header and nine routes");
+    assert!(table.contains("<th>s4-like-p42a</th>") && table.contains(">LAX-SAN</td><td class=\"t failed\">no 0."));
+    let sfo = table.split(">SFO-SJC</td>").nth(1).unwrap().split("</tr>").next().unwrap();
+    assert!(sfo.starts_with("<td class=\"t failed\">no 0."), "A does not: {sfo}");
+    assert_eq!(sfo.matches(">yes 0.").count(), 2, "B and C fly it: {sfo}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -327,6 +327,16 @@ fn judge_route(
             )),
         ),
     };
+    // A route is flown by both missions: a step that fails either (a limit, no trim) fails it.
+    let (mut feasible, mut why) = (feasible, why);
+    let energy_rule = matches!(budget.reserve, ReserveCruise::EnergyLeft(_));
+    for (name, m) in [("main mission", &*main), ("reserve", &*reserve)] {
+        let counts = name == "main mission" || !energy_rule;
+        if counts && m.status == Status::Failed && feasible {
+            feasible = false;
+            why = Some(format!("route: the {name} fails ({})", m.reason));
+        }
+    }
     let ideal = pack.is_none();
     for (r, left) in
         [(&mut *main, budget.energy - main_used), (&mut *reserve, budget.energy - main_used - reserve_used)]
@@ -337,7 +347,8 @@ fn judge_route(
             reserve_margin: ideal.then_some(margin),
             feasible,
         });
-        if let Some(msg) = &why {
+        // A row that failed already says why.
+        if let Some(msg) = why.as_ref().filter(|_| r.status != Status::Failed) {
             r.fail(msg.clone());
         }
     }

@@ -47,6 +47,59 @@ fn cell(c: &Column, i: usize) -> String {
     }
 }
 
+/// A route table's run (`p_route`, missions of a given distance): which aircraft flies which
+/// route with its reserve, and the charge (or energy) left at the main landing, a row per route
+/// and a column per aircraft, in order of first appearance (the first landing of each).
+fn route_matrix(fleet: &DataFrame) -> Option<String> {
+    let text = |n: &str| fleet.column(n).ok()?.cast(&DataType::String).ok()?.str().ok().cloned();
+    let num = |n: &str| fleet.column(n).ok()?.cast(&DataType::Float64).ok()?.f64().ok().cloned();
+    let (route, aircraft, mission) = (text("p_route")?, text("aircraft")?, text("mission")?);
+    let feasible = fleet.column("feasible").ok()?.bool().ok()?.clone();
+    let (soc, energy) = (num("landing_soc")?, num("landing_energy_kwh")?);
+    let mut routes: Vec<&str> = Vec::new();
+    let mut fleet_ids: Vec<&str> = Vec::new();
+    let mut cells: std::collections::BTreeMap<(&str, &str), String> = Default::default();
+    for i in (0..fleet.height()).filter(|&i| mission.get(i) == Some("main")) {
+        let (Some(r), Some(a)) = (route.get(i), aircraft.get(i)) else { continue };
+        if !routes.contains(&r) {
+            routes.push(r);
+        }
+        if !fleet_ids.contains(&a) {
+            fleet_ids.push(a);
+        }
+        let left = match (soc.get(i), energy.get(i)) {
+            (Some(s), _) => format!("{s:.2}"),
+            (None, Some(e)) => format!("{e:.1} kWh"),
+            _ => String::new(),
+        };
+        let verdict = match feasible.get(i) {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "-",
+        };
+        cells.entry((r, a)).or_insert_with(|| format!("{verdict} {left}"));
+    }
+    let mut h = String::from(
+        "<h2>Routes</h2>\n<p>Whether each aircraft flies each route with its reserve, every limit kept, and the \
+         charge (or energy) left at the main landing.</p>\n<table id=\"routes\"><tr><th>route</th>",
+    );
+    for a in &fleet_ids {
+        let _ = write!(h, "<th>{}</th>", escape(a));
+    }
+    h.push_str("</tr>\n");
+    for r in &routes {
+        let _ = write!(h, "<tr><td class=\"t\">{}</td>", escape(r));
+        for a in &fleet_ids {
+            let c = cells.get(&(*r, *a)).map_or("", String::as_str);
+            let class = if c.starts_with("no") { " class=\"t failed\"" } else { " class=\"t\"" };
+            let _ = write!(h, "<td{class}>{}</td>", escape(c));
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</table>\n");
+    Some(h)
+}
+
 /// The page for a finished mission run's folder, with an optional comparison section (text).
 pub fn render(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<String, String> {
     let manifests = read_complete(dir)?;
@@ -57,7 +110,7 @@ pub fn render(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<Str
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>evtol run {run}</title>\n<style>\
          body{{font-family:sans-serif;margin:2em;color:#222}} table{{border-collapse:collapse;font-size:13px}}\
          td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}} td.t,th{{text-align:left}}\
-         tr.failed td{{background:#fde0e0}} pre{{background:#f6f6f6;padding:1em;overflow-x:auto}}\
+         tr.failed td,td.failed{{background:#fde0e0}} pre{{background:#f6f6f6;padding:1em;overflow-x:auto}}\
          img{{max-width:100%;border:1px solid #ddd;margin:0.5em 0}} dt{{font-weight:bold}}</style></head><body>\n\
          <h1>evtol run <code>{run}</code></h1>\n",
         run = escape(&m.run)
@@ -100,6 +153,9 @@ pub fn render(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<Str
             shown.rows,
             escape(&text)
         );
+    }
+    if let Some(m) = shown.full.as_ref().and_then(route_matrix) {
+        h.push_str(&m);
     }
     // Failures, with their reasons.
     if shown.failed > 0 {
