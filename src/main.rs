@@ -346,20 +346,8 @@ fn check(paths: &[PathBuf]) -> ExitCode {
     let mut bad = 0;
     for f in &files {
         // A cell file is checked as a cell (an aircraft names it in its `[battery]`).
-        let table = std::fs::read_to_string(f).ok().and_then(|t| t.parse::<toml::Table>().ok());
-        let is_cell = table.is_some_and(|t| catalog::is_cell_table(&t));
-        if is_cell {
-            match catalog::load_cell(f) {
-                Ok(name) => println!("ok {} (cell: {})", f.display(), name.escape_debug()),
-                Err(e) => {
-                    eprintln!("{e}");
-                    bad += 1;
-                }
-            }
-            continue;
-        }
-        match catalog::load(f) {
-            Ok(a) => println!("ok {} ({})", f.display(), a.name.escape_debug()),
+        match catalog::check(f) {
+            Ok(what) => println!("ok {} ({})", f.display(), what.escape_debug()),
             Err(e) => {
                 eprintln!("{e}");
                 bad += 1;

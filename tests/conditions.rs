@@ -3,11 +3,8 @@
 //! density ratio; the conditions swept as a user writes them; what is refused.
 
 use evtol_mission::catalog;
-use evtol_mission::mission::evaluate::hover_power;
+use evtol_mission::mission::evaluate::{hover_power, hover_rotors};
 use evtol_mission::physics::atmosphere::Atmosphere;
-use evtol_mission::physics::rotor::OperatingPoint;
-use evtol_mission::physics::trim::Mode;
-use evtol_mission::physics::G;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -16,22 +13,8 @@ const HOVER_M: f64 = 15.24;
 
 /// Each group's (induced, profile) power in static hover, W, in the air `air`.
 fn hover_parts(a: &catalog::Aircraft, air: Atmosphere) -> Vec<(f64, f64)> {
-    let modes = vec![Mode::Free; a.groups.len()];
-    let trim = a.layout.trim(&modes, 0.0, [0.0, a.mass * G, 0.0]);
-    a.groups
-        .iter()
-        .zip(&trim.thrust)
-        .map(|(g, t)| {
-            let op = OperatingPoint {
-                thrust: t.magnitude() / g.count as f64,
-                axial_velocity: 0.0,
-                inplane_velocity: 0.0,
-                density: air.density(HOVER_M),
-            };
-            let p = g.power(&op).0;
-            (p.induced * g.count as f64, p.profile * g.count as f64)
-        })
-        .collect()
+    let rotors = hover_rotors(a, air, HOVER_M);
+    rotors.iter().zip(&a.groups).map(|(p, g)| (p.induced * g.count as f64, p.profile * g.count as f64)).collect()
 }
 
 #[test]

@@ -133,6 +133,10 @@ fn evtol_check_reads_a_cell_file_as_a_cell() {
     std::fs::write(&f, std::fs::read_to_string(&f).unwrap().replace("capacity_ah = 4.2", "capacity_ah = 0")).unwrap();
     let o = evtol().arg("check").arg(&f).output().unwrap();
     refused(&o, &["molicel-p42a.toml: capacity_ah: must be a positive finite number"]);
+    // Telling a cell from an aircraft reads the file as either is read: at most 1 MiB of a
+    // regular file, so a device is refused unread.
+    let o = evtol().args(["check", "/dev/zero"]).output().unwrap();
+    refused(&o, &["/dev/zero", "not a regular file"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -168,16 +168,20 @@ pub fn load(path: &Path) -> Result<Aircraft, CatalogError> {
 }
 
 /// Whether a TOML table is a cell file's (`catalog/cells/<name>.toml`) rather than an aircraft's.
-pub fn is_cell_table(table: &toml::Table) -> bool {
+fn is_cell_table(table: &toml::Table) -> bool {
     table.contains_key("capacity_ah") && !table.contains_key("mass_kg")
 }
 
-/// Reads and validates a cell file on its own, as a pack of one cell would use it: its name.
-/// Fields are named as in the cell file.
-pub fn load_cell(path: &Path) -> Result<String, CatalogError> {
+/// `evtol check` of one file, read once: an aircraft file as `load` reads it, or a cell file as
+/// a pack of one such cell would use it (its fields named as in the cell file). What it holds,
+/// in words: the aircraft's name, or `cell: <name>`.
+pub fn check(path: &Path) -> Result<String, CatalogError> {
     let err = |field: &str, reason: String| CatalogError { file: path.to_path_buf(), field: field.into(), reason };
-    let text = read_text(path, MAX_FILE_BYTES).map_err(|e| err("-", e))?;
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| err("-", syntax_message(&text, &e)))?;
+    let mut table = parse_file(path)?;
+    if !is_cell_table(&table) {
+        merge_cell(path, &mut table).map_err(|r| err("battery.cell", r))?;
+        return from_table(path, table).map(|a| a.name);
+    }
     let cell: spec::CellSpec = from_toml(toml::Value::Table(table)).map_err(|(f, r)| err(&f, r))?;
     let battery = spec::BatterySpec {
         cell,
@@ -191,20 +195,29 @@ pub fn load_cell(path: &Path) -> Result<String, CatalogError> {
         initial_temperature_c: None,
     };
     match pack(path, &battery) {
-        Ok(_) => Ok(battery.cell.name.clone()),
-        // One cell is below a pack's least energy: the cell itself is sound.
-        Err((f, _)) if f == "battery" => Ok(battery.cell.name.clone()),
+        // One cell may be below a pack's least energy: the cell itself is sound.
+        Ok(_) => Ok(format!("cell: {}", battery.cell.name)),
+        Err((f, _)) if f == "battery" => Ok(format!("cell: {}", battery.cell.name)),
         Err((f, r)) => Err(err(f.strip_prefix("battery.cell.").unwrap_or(&f), r)),
     }
 }
 
 /// Reads an aircraft file as a TOML table (syntax only).
 pub fn load_table(path: &Path) -> Result<toml::Table, CatalogError> {
-    let err = |field: &str, reason: String| CatalogError { file: path.to_path_buf(), field: field.into(), reason };
-    let text = read_text(path, MAX_FILE_BYTES).map_err(|e| err("-", e))?;
-    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| err("-", syntax_message(&text, &e)))?;
-    merge_cell(path, &mut table).map_err(|r| err("battery.cell", r))?;
+    let mut table = parse_file(path)?;
+    merge_cell(path, &mut table).map_err(|reason| CatalogError {
+        file: path.to_path_buf(),
+        field: "battery.cell".into(),
+        reason,
+    })?;
     Ok(table)
+}
+
+/// A catalog file read (at most `MAX_FILE_BYTES`) and parsed as TOML, nothing merged.
+fn parse_file(path: &Path) -> Result<toml::Table, CatalogError> {
+    let err = |reason: String| CatalogError { file: path.to_path_buf(), field: "-".into(), reason };
+    let text = read_text(path, MAX_FILE_BYTES).map_err(err)?;
+    text.parse().map_err(|e: toml::de::Error| err(syntax_message(&text, &e)))
 }
 
 /// Reads the cell file a `[battery]` names (`cell = "cells/x.toml"`, under the catalog) into the

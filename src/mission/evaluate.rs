@@ -5,7 +5,7 @@ use super::fly::{flag, fly_segment, Keep, SegmentResult, Stepping};
 use super::plan::{MissionParams, ReserveCruise, ReserveSpeed};
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
-use crate::physics::rotor::OperatingPoint;
+use crate::physics::rotor::{OperatingPoint, RotorPower};
 use crate::physics::trim::Mode;
 use crate::physics::G;
 use crate::vocab::{Landing, Mission, SegmentKind};
@@ -195,6 +195,11 @@ impl MissionResult {
 
 /// Static hover (no speed, no acceleration) at altitude `h`: rotor power, W.
 pub fn hover_power(aircraft: &Aircraft, atmosphere: Atmosphere, h: f64) -> f64 {
+    hover_rotors(aircraft, atmosphere, h).iter().zip(&aircraft.groups).map(|(p, g)| p.total * g.count as f64).sum()
+}
+
+/// Static hover at altitude `h`: each group's rotor power, per rotor (Eqs. 1-7).
+pub fn hover_rotors(aircraft: &Aircraft, atmosphere: Atmosphere, h: f64) -> Vec<RotorPower> {
     let modes = vec![Mode::Free; aircraft.groups.len()];
     let trim = aircraft.layout.trim(&modes, 0.0, [0.0, aircraft.mass * G, 0.0]);
     let rho = atmosphere.density(h);
@@ -209,9 +214,9 @@ pub fn hover_power(aircraft: &Aircraft, atmosphere: Atmosphere, h: f64) -> f64 {
                 inplane_velocity: 0.0,
                 density: rho,
             };
-            g.power(&op).0.total * g.count as f64
+            g.power(&op).0
         })
-        .sum()
+        .collect()
 }
 
 /// The design incidence of `incidence_deg = "level_cruise"`: the wing incidence at which the
@@ -253,8 +258,10 @@ pub fn evaluate(
     // A given distance: the cruise is what the transitions leave of it.
     let route = (params.distance_km > 0.0).then(|| route_cruise(params, &main, budget.v));
     let route_cruise_s = route.as_ref().map(|r| r.as_ref().map_or(0.0, |s| *s));
+    // The reserve's cruise: its rule's share of the main cruise that keeps it.
+    let reserve_cruise_s = budget.reserve.duration(route_cruise_s.unwrap_or(budget.range_kept / budget.v));
     main.set_cruise(route_cruise_s.unwrap_or(budget.range / budget.v));
-    reserve.set_cruise(budget.reserve.duration(route_cruise_s.unwrap_or(budget.range_kept / budget.v)));
+    reserve.set_cruise(reserve_cruise_s);
     let pack = aircraft
         .pack
         .as_ref()
@@ -269,7 +276,6 @@ pub fn evaluate(
         params,
     };
     let mut main = common.result(Mission::Main, main, budget.range, Some(budget.range_kept));
-    let reserve_cruise_s = budget.reserve.duration(route_cruise_s.unwrap_or(budget.range_kept / budget.v));
     let mut reserve = common.result(Mission::Reserve, reserve, reserve_cruise_s * budget.v_res, None);
     if let Some(route) = route {
         judge_route(params, &budget, pack.as_ref(), route, [&mut main, &mut reserve]);
@@ -329,9 +335,9 @@ fn judge_route(
     };
     // A route is flown by both missions: a step that fails either (a limit, no trim) fails it.
     let (mut feasible, mut why) = (feasible, why);
-    let energy_rule = matches!(budget.reserve, ReserveCruise::EnergyLeft(_));
-    for (name, m) in [("main mission", &*main), ("reserve", &*reserve)] {
-        let counts = name == "main mission" || !energy_rule;
+    // An energy rule flies no reserve mission: only the main one counts then.
+    let reserve_flown = !matches!(budget.reserve, ReserveCruise::EnergyLeft(_));
+    for (name, m, counts) in [("main mission", &*main, true), ("reserve", &*reserve, reserve_flown)] {
         if counts && m.status == Status::Failed && feasible {
             feasible = false;
             why = Some(format!("route: the {name} fails ({})", m.reason));

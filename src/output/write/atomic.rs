@@ -42,28 +42,46 @@ pub fn token() -> &'static str {
     })
 }
 
+/// The host part of a process token (`<host>-<pid>-<random>`, the host possibly holding '-').
+fn token_host(token: &str) -> &str {
+    token.rsplitn(3, '-').nth(2).unwrap_or("")
+}
+
+/// Whether a process token names this host.
+pub(super) fn same_host(token: &str) -> bool {
+    token_host(token) == token_host(self::token())
+}
+
+/// Whether `p` (not followed if a symlink) was last changed more than `age` ago.
+pub(super) fn older_than(p: &Path, age: std::time::Duration) -> bool {
+    std::fs::symlink_metadata(p)
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| std::time::SystemTime::now().duration_since(t).ok())
+        .is_some_and(|d| d > age)
+}
+
 /// A temporary file a dead process left in `dir` (`.<name>.tmp-<host>-<pid>-<bits>`, from
 /// `write_atomically` or a recording) is removed: one of this host whose process is gone and
 /// that has not changed for a minute, or any untouched for an hour (a kill -9 runs no cleanup).
 pub fn clear_dead_temporaries(dir: &Path) {
+    use std::time::Duration;
     let Ok(entries) = std::fs::read_dir(dir) else { return };
-    let host = token().rsplitn(3, '-').nth(2).unwrap_or("").to_string();
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
         let Some(owner) = name.strip_prefix('.').and_then(|n| n.rsplit_once(".tmp-")).map(|(_, t)| t) else {
             continue;
         };
-        // host-pid-bits, the host possibly holding '-'.
+        // host-pid-bits.
         let mut parts = owner.rsplitn(3, '-');
-        let (Some(bits), Some(pid), Some(who)) = (parts.next(), parts.next(), parts.next()) else { continue };
+        let (Some(bits), Some(pid), Some(_)) = (parts.next(), parts.next(), parts.next()) else { continue };
         let Ok(pid) = pid.parse::<i32>() else { continue };
         if bits.len() != 16 || !bits.chars().all(|c| c.is_ascii_hexdigit()) || owner == token() {
             continue;
         }
-        let age = e.metadata().ok().and_then(|m| m.modified().ok()).and_then(|t| t.elapsed().ok());
-        let age = age.map_or(0, |a| a.as_secs());
-        let dead_here = who == host && pid > 0 && !alive(pid) && age >= 60;
-        if (dead_here || age >= 3600) && e.file_type().is_ok_and(|t| t.is_file()) {
+        let path = e.path();
+        let dead_here = same_host(owner) && pid > 0 && !alive(pid) && older_than(&path, Duration::from_secs(60));
+        if (dead_here || older_than(&path, Duration::from_secs(3600))) && e.file_type().is_ok_and(|t| t.is_file()) {
             let _ = std::fs::remove_file(e.path());
         }
     }

@@ -12,7 +12,7 @@
 //! - SIGINT and SIGTERM remove the staging folder (and any registered temporary file) before
 //!   the process exits with 130 or 143.
 
-use super::atomic::{register, unregister};
+use super::atomic::{older_than, register, same_host, unregister};
 use std::fs::{File, OpenOptions};
 use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
@@ -215,24 +215,6 @@ fn try_lock(file: File) -> Lock {
         Some(libc::ENOLCK | libc::EOPNOTSUPP | libc::ENOSYS) => Lock::Unsupported,
         _ => Lock::Busy,
     }
-}
-
-/// The host part of a staging token (`<host>-<pid>-<random>`).
-fn token_host(token: &str) -> &str {
-    token.rsplitn(3, '-').nth(2).unwrap_or("")
-}
-
-/// Whether this host's own token names the host.
-fn same_host(token: &str) -> bool {
-    token_host(token) == token_host(super::atomic::token())
-}
-
-fn older_than(p: &Path, age: Duration) -> bool {
-    std::fs::symlink_metadata(p)
-        .and_then(|m| m.modified())
-        .ok()
-        .and_then(|t| SystemTime::now().duration_since(t).ok())
-        .is_some_and(|d| d > age)
 }
 
 fn remove_any(p: &Path) {
