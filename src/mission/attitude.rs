@@ -106,33 +106,78 @@ pub fn schedule(
                 })
                 .collect()
         };
-        let table = |idx: &[Vec<usize>]| -> Vec<Vec<f64>> {
-            (0..knots)
+        // The cost of every option; with `every_other`, priced at the even knots only and the odd
+        // ones' the mean of their neighbours' (a knot's options are its neighbours').
+        let table = |idx: &[Vec<usize>], every_other: bool| -> Vec<Vec<f64>> {
+            let priced = |k: usize| !every_other || k % 2 == 0 || k + 2 >= knots;
+            let mut rows: Vec<Vec<f64>> = (0..knots)
                 .into_par_iter()
                 .map(|k| match k {
                     0 => vec![0.0], // the fixed ends: the same for every path
                     k if k + 1 == knots => vec![0.0],
+                    k if !priced(k) => Vec::new(),
                     _ => idx[k].iter().map(|&j| cost(k, j)).collect(),
                 })
-                .collect()
+                .collect();
+            for k in (1..knots - 1).filter(|&k| !priced(k)) {
+                let mean = |j: usize| {
+                    // (a fixed end is no neighbour: its row is a placeholder)
+                    let side = |n: usize| {
+                        let inner = n > 0 && n + 1 < knots;
+                        idx[n].iter().position(|&i| i == j).filter(|_| inner).map(|i| rows[n][i])
+                    };
+                    let (a, b) = (side(k - 1), side(k + 1));
+                    match (a.or(b), b.or(a)) {
+                        (Some(a), Some(b)) => 0.5 * (a + b),
+                        _ => cost(k, j),
+                    }
+                };
+                rows[k] = idx[k].iter().map(|&j| mean(j)).collect();
+            }
+            rows
         };
         // The flown pitch blends three control points: where the blend breaks the trim between
         // the points weighed, the point that weighs most there is barred at its pitch, and the
-        // path searched again. (steps that break it, the control points)
-        let search = |idx: &[Vec<usize>], resolution: f64| -> (usize, Vec<f64>) {
+        // path searched again. The blend is checked every `resolution` s within a knot's span
+        // of a point that rides an edge (a pitch next to its own barred), and of an instant that
+        // breaks; elsewhere every sixth of a span, where no edge is near. (the instants that
+        // break it, the control points)
+        let search = |idx: &[Vec<usize>], resolution: f64, every_other: bool| -> (usize, Vec<f64>) {
             let options = pitches(idx);
-            let mut cost_table = table(idx);
+            let mut cost_table = table(idx, every_other);
             let mut best: Option<(usize, Vec<f64>)> = None;
+            let instants = (duration / resolution).ceil() as usize;
+            let sparse = ((h / 6.0 / resolution).floor() as usize).max(1);
+            let span = |i: usize| (((i as f64 * resolution) / h) as usize).min(knots - 1);
             for _ in 0..REPAIRS {
                 let control = least_cost_path(&options, &cost_table, rate * h).unwrap_or_else(|| vec![start; knots]);
                 let trial = Schedule { spacing: h, control };
-                let broken: Vec<f64> = (0..=(duration / resolution).ceil() as usize)
-                    .map(|i| (i as f64 * resolution).min(duration))
-                    .filter(|&t| {
-                        let (plan, local) = at(t);
-                        probe.breaks(plan, None, air(plan.kind), local, trial.at(t).pitch)
+                let breaks = |i: usize| {
+                    let t = (i as f64 * resolution).min(duration);
+                    let (plan, local) = at(t);
+                    probe.breaks(plan, None, air(plan.kind), local, trial.at(t).pitch)
+                };
+                let edge: Vec<bool> = (0..knots)
+                    .map(|k| {
+                        let Some(i) = options[k].iter().position(|&g| g == trial.control[k]) else { return false };
+                        [i.wrapping_sub(1), i + 1].iter().any(|&m| cost_table[k].get(m).is_some_and(|&c| c >= BROKEN))
                     })
                     .collect();
+                // (a span whose points move more than a cell sweeps pitches no edge was sought at)
+                let c = &trial.control;
+                let mut dense: Vec<bool> = (0..knots)
+                    .map(|k| {
+                        let (a, b) = (k.saturating_sub(1), (k + 1).min(knots - 1));
+                        edge[a..=b].contains(&true) || (c[b] - c[a]).abs() > cell * 1.5
+                    })
+                    .collect();
+                let mut broken: Vec<usize> =
+                    (0..=instants).filter(|&i| (i % sparse == 0 || dense[span(i)]) && breaks(i)).collect();
+                let more: Vec<usize> = broken.iter().map(|&i| span(i)).filter(|&k| !dense[k]).collect();
+                for k in more {
+                    dense[k] = true;
+                    broken.extend((0..=instants).filter(|&i| span(i) == k && i % sparse != 0 && breaks(i)));
+                }
                 let done = broken.is_empty();
                 if best.as_ref().is_none_or(|(n, _)| broken.len() < *n) {
                     best = Some((broken.len(), trial.control.clone()));
@@ -140,8 +185,8 @@ pub fn schedule(
                 if done {
                     break;
                 }
-                for t in broken {
-                    let k = ((t / h) as usize).min(knots - 1);
+                for i in broken {
+                    let k = span(i);
                     if k == 0 || k + 1 == knots {
                         continue;
                     }
@@ -159,17 +204,17 @@ pub fn schedule(
         let coarse: Vec<usize> = (0..n).filter(|&j| (j as isize - zero as isize).rem_euclid(STRIDE) == 0).collect();
         let coarse = vec![coarse; knots];
         // (its trim checked at a sixth of the knot spacing: it only steers the fine pass)
-        let (_, rough) = search(&coarse, resolution.max(h / 6.0));
+        let (_, rough) = search(&coarse, resolution.max(h / 6.0), true);
         let near = |window: f64| -> Vec<Vec<usize>> {
             rough.iter().map(|&r| (0..n).filter(|&j| (fine_grid[j] - r).abs() <= window + 1e-12).collect()).collect()
         };
-        let (mut broken, mut control) = search(&near(0.6 * STRIDE as f64 * cell), resolution);
+        let (mut broken, mut control) = search(&near(0.6 * STRIDE as f64 * cell), resolution, false);
         // Wider, then everything, while the blend still breaks the trim somewhere.
         for window in [2.0 * STRIDE as f64 * cell, f64::INFINITY] {
             if broken == 0 {
                 break;
             }
-            let (b, c) = search(&near(window), resolution);
+            let (b, c) = search(&near(window), resolution, false);
             if b < broken {
                 (broken, control) = (b, c);
             }
