@@ -3,8 +3,10 @@
 //! (shards, staged outputs) like any other.
 
 use evtol_mission::catalog;
+use evtol_mission::mission::attitude::schedule;
 use evtol_mission::mission::evaluate::Settings;
 use evtol_mission::mission::fly::{flag, fly_segment, Keep, Stepping};
+use evtol_mission::mission::pitch::{AttitudeSpec, Law};
 use evtol_mission::mission::plan::MissionParams;
 use evtol_mission::physics::atmosphere::Atmosphere;
 use evtol_mission::study::oei::{assess, rotors_lost, without};
@@ -64,6 +66,49 @@ fn a_layout_without_redundancy_cannot_survive_the_loss_and_says_why() {
     // The intact cruise does not need the lift rotors: losing them there is survivable.
     let cruise = rows.iter().find(|r| r.segment == SegmentKind::Cruise && r.failed_group == "lift_front").unwrap();
     assert_eq!(cruise.infeasible_steps, 0);
+}
+
+#[test]
+fn solved_a_lost_pusher_in_the_hover_is_taken_by_the_pitch_the_horizontal_force_asks() {
+    // Alia-like, its single pusher failed in the vertical climb. Held level, the wing's drag in
+    // the climb leaves a horizontal force that only the pusher could take, and no step trims.
+    // Solved, the degraded aircraft re-pitches: the lift rotors' thrust, about the weight W,
+    // tilted by d theta carries a horizontal W d theta, so the pitch that balances a force F is
+    // F / W rad. F is what the intact pusher carried; for 3,175 kg it is a few newtons, so the
+    // re-pitch is thousandths of a degree.
+    // (its wing at the level-cruise incidence the file asks for, as a run solves it)
+    let mut a = catalog::load(Path::new("catalog/alia-250-like.toml")).unwrap();
+    assert!(evtol_mission::mission::evaluate::design_incidence(&mut a, &MissionParams::default(), Atmosphere::PAPER));
+    let pusher = a.groups.iter().position(|g| g.name == "pusher").unwrap();
+    let row = |params: &MissionParams| {
+        let rows = assess(&a, params, Landing::NonVertical, Settings::default());
+        rows.into_iter().find(|r| r.segment == SegmentKind::HoverClimb && r.failed_group == "pusher").unwrap()
+    };
+    let level = row(&MissionParams::default());
+    assert_eq!((level.infeasible_steps, level.reason.as_str(), level.max_repitch), (level.steps, "no_trim", 0.0));
+    let attitude = AttitudeSpec { law: Law::Solved, ..AttitudeSpec::default() };
+    let params = MissionParams { attitude, ..MissionParams::default() };
+    let solved = row(&params);
+    assert_eq!(solved.infeasible_steps, 0, "every step re-pitched: {}", solved.reason);
+    // The force the intact pusher carries in the solved hover climb (whose pitch is held 0 there).
+    let mut plans = params.plan(Mission::Main, Landing::NonVertical);
+    schedule(&a, &params.attitude, params.dt_s, &mut plans, |_| Atmosphere::PAPER);
+    let hover = plans.iter().find(|s| s.kind == SegmentKind::HoverClimb).unwrap();
+    let intact = fly_segment(&a, hover, Atmosphere::PAPER, Stepping::Fixed(0.1), Keep::Everything);
+    let force = intact.trace.groups[pusher].thrust.iter().fold(0.0f64, |m, &f| m.max(f.abs()));
+    let w = a.mass * evtol_mission::physics::G;
+    let hand = (force / w).to_degrees();
+    assert!(force > 0.1 && force < 0.001 * w, "a small force: {force} N");
+    assert!(
+        (solved.max_repitch.to_degrees() / hand - 1.0).abs() < 0.05,
+        "{} deg against {hand} deg",
+        solved.max_repitch.to_degrees()
+    );
+    // Within the attitude's range, and the intact rows untouched: where nothing fails, no re-pitch.
+    assert!(solved.max_repitch <= params.attitude.bounds().0);
+    let rows = assess(&a, &params, Landing::NonVertical, Settings::default());
+    let cruise = rows.iter().find(|r| r.segment == SegmentKind::Cruise && r.failed_group == "lift_front").unwrap();
+    assert_eq!((cruise.infeasible_steps, cruise.max_repitch), (0, 0.0));
 }
 
 #[test]

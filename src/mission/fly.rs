@@ -309,6 +309,46 @@ impl<'a> Probe<'a> {
         (power, flags & flag::FAILING != 0)
     }
 
+    /// The step `t` s into `plan` held at `pitch` (with `at`, its allocation): its power and flags,
+    /// and each group's thrust magnitude (all its rotors), N. A trim that fails draws no power
+    /// worth computing (infinite).
+    pub fn held_step(
+        &self,
+        plan: &SegmentPlan,
+        at: Option<&Allocator>,
+        atmosphere: Atmosphere,
+        t: f64,
+        pitch: f64,
+    ) -> Held {
+        let s = self.held(plan, at, atmosphere, t, pitch);
+        let thrust = s.trim.thrust.iter().map(|th| th.magnitude()).collect();
+        if s.flags & flag::FAILING != 0 {
+            return Held { power: f64::INFINITY, flags: s.flags, thrust };
+        }
+        let (power, flags, _) = record(self.aircraft, &self.modes, atmosphere, &s, 0.0, None, false);
+        Held { power, flags, thrust }
+    }
+
+    /// The step `t` s into `plan` with the pitch a trim variable (the wing-borne cruise's trim,
+    /// every group free): the pitch nearest `guess` within +-`limit` rad at which the forces
+    /// and the moment balance, and the step there; None where no pitch in range balances them.
+    pub fn free_step(
+        &self,
+        plan: &SegmentPlan,
+        atmosphere: Atmosphere,
+        t: f64,
+        guess: f64,
+        limit: f64,
+    ) -> Option<(f64, Held)> {
+        let s = step(self.aircraft, plan, &Attitude::WingBorne, &self.modes, None, atmosphere, t, guess);
+        if s.flags & flag::FAILING != 0 || s.trim.pitch.abs() > limit {
+            return None;
+        }
+        let thrust = s.trim.thrust.iter().map(|th| th.magnitude()).collect();
+        let (power, flags, _) = record(self.aircraft, &self.modes, atmosphere, &s, 0.0, None, false);
+        Some((s.trim.pitch, Held { power, flags, thrust }))
+    }
+
     /// Whether the trim `t` s into `plan` held at `pitch` leaves force unbalanced or a rotor past
     /// its thrust (the limits a trim alone sees; no rotor power is computed).
     pub fn breaks(
@@ -321,6 +361,16 @@ impl<'a> Probe<'a> {
     ) -> bool {
         self.held(plan, at, atmosphere, t, pitch).flags & flag::FAILING != 0
     }
+}
+
+/// A step held at a chosen pitch (`Probe::held_step`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Held {
+    /// Rotor power, W (infinite where the trim fails).
+    pub power: f64,
+    pub flags: u32,
+    /// Each group's thrust magnitude, all its rotors, N.
+    pub thrust: Vec<f64>,
 }
 
 /// What a flown segment keeps of its steps.

@@ -1,16 +1,19 @@
 //! One rotor out, the kernel: the main mission of one landing flown again, at every step, by the
 //! aircraft with one group's failed rotor gone (its mirror with it off the centre line), its
-//! thrust capacity and disk area lost, the rest re-trimmed under the attitude the mission flies
-//! (held pitch in the transitions and hovers, pitch solved in the wing-borne cruise: pitch is not
-//! changed to recover). Quasi-steady: a step is survivable when the degraded aircraft trims there
+//! thrust capacity and disk area lost, the rest re-trimmed under the attitude the mission flies:
+//! level, the paper's held pitch in the transitions and hovers (not changed to recover); solved,
+//! the intact schedule's pitch, re-pitched within the attitude's range where the degraded
+//! aircraft cannot hold it. The pitch is solved in the wing-borne cruise either way. Quasi-steady: a step is survivable when the degraded aircraft trims there
 //! within its thrust, blade-loading and motor limits, and, with a battery pack, when the pack at
 //! the charge the intact flight has there can deliver the degraded aircraft's power (pack power,
 //! C-rate, cell voltage); the failure's transient is not modelled.
 
 use super::evaluate::{evaluate, Settings};
-use super::fly::{flag, fly_segment, Keep, SegmentResult, Stepping};
-use super::plan::MissionParams;
+use super::fly::{flag, fly_segment, Held, Keep, Probe, SegmentResult, Stepping};
+use super::pitch::{grid, AttitudeSpec, Law};
+use super::plan::{Attitude, MissionParams, SegmentPlan};
 use crate::catalog::Aircraft;
+use crate::physics::atmosphere::Atmosphere;
 use crate::physics::battery::{limit_names, LIMIT_C_RATE, LIMIT_POWER, LIMIT_VOLTAGE};
 use crate::physics::trim::Layout;
 use crate::vocab::{Landing, Mission, SegmentKind};
@@ -37,6 +40,9 @@ pub struct Row {
     pub peak_power: Option<f64>,
     /// The intact aircraft's peak drawn power, W.
     pub intact_peak_power: f64,
+    /// Under a solved attitude, the largest change from the intact schedule's pitch that a step
+    /// needs to hold every limit, rad (0: none, or level).
+    pub max_repitch: f64,
 }
 
 /// How many rotors a failure in a group of `count` takes out: its mirror with it off the centre
@@ -106,25 +112,33 @@ pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, set
         let (main, _) = evaluate(aircraft, params, landing, Settings { keep_traces: true, ..settings });
         main.segments.iter().map(|s| s.pack.iter().map(|p| p.soc).collect()).collect()
     });
+    // The pack's limits at the intact charge (pack power, C-rate, voltage) for step `i` of
+    // segment `k` drawing `power` W at the rotors.
+    let pack_bits = |k: usize, kind: SegmentKind, i: usize, power: f64| -> u32 {
+        let (Some(pack), Some(socs)) = (&aircraft.pack, charge.as_ref().and_then(|c| c.get(k))) else {
+            return 0;
+        };
+        let soc = if kind == SegmentKind::Cruise { socs.last() } else { socs.get(i).or(socs.last()) };
+        soc.map_or(0, |&soc| pack.at(soc, power / eta).limits & (LIMIT_POWER | LIMIT_C_RATE | LIMIT_VOLTAGE))
+    };
     let mut rows = Vec::new();
     for (g, group) in aircraft.groups.iter().enumerate() {
         let lost = rotors_lost(group.count);
         let degraded = without(aircraft, g, lost);
-        for (k, (flown, whole)) in fly(&degraded, Keep::Everything).iter().zip(&intact).enumerate() {
+        let mut flights = fly(&degraded, Keep::Everything);
+        let mut repitched = vec![0.0; flights.len()];
+        if params.attitude.law == Law::Solved {
+            let search = Repitch::new(&degraded, &params.attitude);
+            for (k, (plan, flown)) in segments.iter().zip(flights.iter_mut()).enumerate() {
+                let air = params.air_for(atm, Mission::Main, plan.kind);
+                repitched[k] = search.apply(plan, air, flown, |i, p| pack_bits(k, plan.kind, i, p) == 0);
+            }
+        }
+        for (k, (flown, whole)) in flights.iter().zip(&intact).enumerate() {
             let t = &flown.trace;
-            // The pack's limits at the intact charge (pack power, C-rate, voltage), per step.
-            let pack_bits = |i: usize| -> u32 {
-                let (Some(pack), Some(socs)) = (&aircraft.pack, charge.as_ref().and_then(|c| c.get(k))) else {
-                    return 0;
-                };
-                let soc = if flown.kind == SegmentKind::Cruise { socs.last() } else { socs.get(i).or(socs.last()) };
-                soc.map_or(0, |&soc| {
-                    pack.at(soc, t.power[i] / eta).limits & (LIMIT_POWER | LIMIT_C_RATE | LIMIT_VOLTAGE)
-                })
-            };
             let (mut count, mut union, mut packs, mut first) = (0, 0, 0, None);
             for i in 0..t.len() {
-                let (f, b) = (t.flags[i] & flag::FAILING, pack_bits(i));
+                let (f, b) = (t.flags[i] & flag::FAILING, pack_bits(k, flown.kind, i, t.power[i]));
                 if f != 0 || b != 0 {
                     count += 1;
                     first.get_or_insert(t.t[i]);
@@ -147,10 +161,81 @@ pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, set
                 worst_thrust_margin: margin,
                 peak_power: peak.map(|p| p / eta),
                 intact_peak_power: whole.peak_power / eta,
+                max_repitch: repitched[k],
             });
         }
     }
     rows
+}
+
+/// Re-pitching a degraded aircraft off its intact schedule: the pitch grid of the attitude's
+/// range, each pitch's allocation factored.
+struct Repitch<'a> {
+    probe: Probe<'a>,
+    /// The attitude's pitch range, rad.
+    limit: f64,
+    grid: Vec<f64>,
+    allocators: Vec<crate::physics::trim::Allocator<'a>>,
+}
+
+impl<'a> Repitch<'a> {
+    fn new(degraded: &'a Aircraft, spec: &AttitudeSpec) -> Self {
+        let (limit, _, _) = spec.bounds();
+        let probe = Probe::new(degraded);
+        let grid = grid(limit, spec.grid_deg.to_radians());
+        let allocators = grid.iter().map(|&p| probe.allocator(p)).collect();
+        Repitch { probe, limit, grid, allocators }
+    }
+
+    /// Each step of a scheduled segment `flown` (`plan` in `air`) that breaks a limit (a flag that
+    /// fails, or `pack_ok(step, power)` false) is flown at the pitch nearest the schedule's at
+    /// which every limit holds, if one does (the grid's, or the one pitch that balances the
+    /// forces and the moment): the trace's pitch, power, flags and group thrusts
+    /// take that step's (the columns the verdict reads). Quasi-steady: the pitch is taken at once,
+    /// the rate bound's transient not flown. Returns the largest change, rad.
+    fn apply(
+        &self,
+        plan: &SegmentPlan,
+        air: Atmosphere,
+        flown: &mut SegmentResult,
+        pack_ok: impl Fn(usize, f64) -> bool,
+    ) -> f64 {
+        if !matches!(plan.attitude, Attitude::Scheduled { .. }) {
+            return 0.0;
+        }
+        let t = &mut flown.trace;
+        let mut largest = 0.0f64;
+        for i in 0..t.len() {
+            if t.flags[i] & flag::FAILING == 0 && pack_ok(i, t.power[i]) {
+                continue;
+            }
+            let from = t.pitch[i];
+            let holds = |held: &Held| held.flags & flag::FAILING == 0 && pack_ok(i, held.power);
+            // The pitch at which the forces and the moment balance (where the degraded rotors
+            // are too few for all three at a held pitch, the only one), or a grid pitch nearer.
+            let free = self.probe.free_step(plan, air, t.t[i], from, self.limit).filter(|(_, held)| holds(held));
+            let reach = free.as_ref().map_or(f64::INFINITY, |(p, _)| (p - from).abs());
+            let mut order: Vec<usize> = (0..self.grid.len()).filter(|&j| (self.grid[j] - from).abs() < reach).collect();
+            order.sort_by(|&a, &b| (self.grid[a] - from).abs().total_cmp(&(self.grid[b] - from).abs()));
+            let rescue = order
+                .into_iter()
+                .find_map(|j| {
+                    let held = self.probe.held_step(plan, Some(&self.allocators[j]), air, t.t[i], self.grid[j]);
+                    holds(&held).then_some((self.grid[j], held))
+                })
+                .or(free);
+            if let Some((pitch, held)) = rescue {
+                largest = largest.max((pitch - from).abs());
+                t.pitch[i] = pitch;
+                t.power[i] = held.power;
+                t.flags[i] = held.flags;
+                for (gt, thrust) in t.groups.iter_mut().zip(&held.thrust) {
+                    gt.thrust[i] = *thrust;
+                }
+            }
+        }
+        largest
+    }
 }
 
 /// Whether every failure in every phase of these rows can be survived.

@@ -72,6 +72,7 @@ impl Study for Oei {
             .float("first_infeasible_t_s", "s", rows.iter().map(|r| r.1.first_infeasible_t))
             .text("reason", rows.iter().map(|r| Some(r.1.reason.as_str())))
             .float("worst_thrust_margin", "1", rows.iter().map(|r| r.1.worst_thrust_margin))
+            .float("max_repitch_deg", "deg", rows.iter().map(|r| Some(r.1.max_repitch.to_degrees())))
             .float("peak_power_kw", "kW", rows.iter().map(|r| r.1.peak_power.map(|p| p / 1e3)))
             .float("intact_peak_power_kw", "kW", rows.iter().map(|r| Some(r.1.intact_peak_power / 1e3)))
             .float(
