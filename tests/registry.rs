@@ -36,18 +36,23 @@ fn forget(p: &Path) {
 
 #[test]
 fn each_study_is_named_once_and_owns_its_folders() {
-    assert_eq!(study::names(), ["missions", "tilt", "oei", "optimal_transition"]);
+    assert_eq!(study::names(), ["missions", "tilt", "oei", "optimal_transition", "wat"]);
     let layout = study::layout();
-    for kind in ["summary", "segments", "traces", "rotors", "tilt", "oei", "optimal"] {
+    for kind in ["summary", "segments", "traces", "rotors", "tilt", "oei", "optimal", "wat"] {
         assert!(layout.kinds.contains(&kind), "{kind}: {:?}", layout.kinds);
     }
-    for table in ["fleet.parquet", "tilt.parquet", "oei_fleet.parquet", "optimal.parquet", "report.html"] {
+    for table in ["fleet.parquet", "tilt.parquet", "oei_fleet.parquet", "optimal.parquet", "wat.parquet", "report.html"]
+    {
         assert!(layout.tables.contains(&table), "{table}: {:?}", layout.tables);
     }
     // Every shipped pipeline chooses the study its name says.
-    for (file, name) in
-        [("fleet", "missions"), ("tilt-study", "tilt"), ("oei", "oei"), ("optimal-transition", "optimal_transition")]
-    {
+    for (file, name) in [
+        ("fleet", "missions"),
+        ("tilt-study", "tilt"),
+        ("oei", "oei"),
+        ("optimal-transition", "optimal_transition"),
+        ("wat", "wat"),
+    ] {
         let (_, choice) = study::load(Path::new(&format!("pipelines/{file}.toml"))).unwrap();
         assert_eq!(choice.name, name, "{file}");
     }

@@ -12,3 +12,4 @@ pub mod plan;
 pub mod quadrature;
 pub mod tilt;
 pub mod trajectory;
+pub mod wat;

@@ -88,6 +88,30 @@ fn trimmed(a: &Aircraft, s: &SegmentResult) -> (Option<f64>, Option<f64>) {
 
 /// The main mission of one landing with every group's failure, segment by segment.
 pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, settings: Settings) -> Vec<Row> {
+    assess_until(aircraft, params, landing, settings, None)
+}
+
+/// The first failure among the segments `within` that cannot be survived, if any (its row;
+/// the assessment stops there, so its counts are partial).
+pub fn first_unsurvivable(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    landing: Landing,
+    settings: Settings,
+    within: &dyn Fn(SegmentKind) -> bool,
+) -> Option<Row> {
+    assess_until(aircraft, params, landing, settings, Some(within)).pop().filter(|r| r.infeasible_steps > 0)
+}
+
+/// `assess`; with `until`, only the segments it takes, ending at the first row that cannot be
+/// survived.
+fn assess_until(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    landing: Landing,
+    settings: Settings,
+    until: Option<&dyn Fn(SegmentKind) -> bool>,
+) -> Vec<Row> {
     let settings = settings.for_case(params);
     let atm = settings.atmosphere;
     let eta = settings.basis.efficiency(aircraft);
@@ -130,11 +154,18 @@ pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, set
         if params.attitude.law == Law::Solved {
             let search = Repitch::new(&degraded, &params.attitude);
             for (k, (plan, flown)) in segments.iter().zip(flights.iter_mut()).enumerate() {
+                if until.is_some_and(|within| !within(plan.kind)) {
+                    continue;
+                }
                 let air = params.air_for(atm, Mission::Main, plan.kind);
-                repitched[k] = search.apply(plan, air, flown, |i, p| pack_bits(k, plan.kind, i, p) == 0);
+                repitched[k] =
+                    search.apply(plan, air, flown, |i, p| pack_bits(k, plan.kind, i, p) == 0, until.is_some());
             }
         }
         for (k, (flown, whole)) in flights.iter().zip(&intact).enumerate() {
+            if until.is_some_and(|within| !within(flown.kind)) {
+                continue;
+            }
             let t = &flown.trace;
             let (mut count, mut union, mut packs, mut first) = (0, 0, 0, None);
             for i in 0..t.len() {
@@ -163,6 +194,9 @@ pub fn assess(aircraft: &Aircraft, params: &MissionParams, landing: Landing, set
                 intact_peak_power: whole.peak_power / eta,
                 max_repitch: repitched[k],
             });
+            if until.is_some() && count > 0 {
+                return rows;
+            }
         }
     }
     rows
@@ -193,12 +227,14 @@ impl<'a> Repitch<'a> {
     /// forces and the moment): the trace's pitch, power, flags and group thrusts
     /// take that step's (the columns the verdict reads). Quasi-steady: the pitch is taken at once,
     /// the rate bound's transient not flown. Returns the largest change, rad.
+    /// With `stop`, it returns at the first step no pitch rescues.
     fn apply(
         &self,
         plan: &SegmentPlan,
         air: Atmosphere,
         flown: &mut SegmentResult,
         pack_ok: impl Fn(usize, f64) -> bool,
+        stop: bool,
     ) -> f64 {
         if !matches!(plan.attitude, Attitude::Scheduled { .. }) {
             return 0.0;
@@ -211,11 +247,10 @@ impl<'a> Repitch<'a> {
             }
             let from = t.pitch[i];
             let holds = |held: &Held| held.flags & flag::FAILING == 0 && pack_ok(i, held.power);
-            // The pitch at which the forces and the moment balance (where the degraded rotors
-            // are too few for all three at a held pitch, the only one), or a grid pitch nearer.
-            let free = self.probe.free_step(plan, air, t.t[i], from, self.limit).filter(|(_, held)| holds(held));
-            let reach = free.as_ref().map_or(f64::INFINITY, |(p, _)| (p - from).abs());
-            let mut order: Vec<usize> = (0..self.grid.len()).filter(|&j| (self.grid[j] - from).abs() < reach).collect();
+            // The nearest grid pitch that holds, else the pitch at which the forces and the
+            // moment balance (where the rotors left are too few for all three at a held pitch,
+            // the only one).
+            let mut order: Vec<usize> = (0..self.grid.len()).collect();
             order.sort_by(|&a, &b| (self.grid[a] - from).abs().total_cmp(&(self.grid[b] - from).abs()));
             let rescue = order
                 .into_iter()
@@ -223,15 +258,19 @@ impl<'a> Repitch<'a> {
                     let held = self.probe.held_step(plan, Some(&self.allocators[j]), air, t.t[i], self.grid[j]);
                     holds(&held).then_some((self.grid[j], held))
                 })
-                .or(free);
-            if let Some((pitch, held)) = rescue {
-                largest = largest.max((pitch - from).abs());
-                t.pitch[i] = pitch;
-                t.power[i] = held.power;
-                t.flags[i] = held.flags;
-                for (gt, thrust) in t.groups.iter_mut().zip(&held.thrust) {
-                    gt.thrust[i] = *thrust;
+                .or_else(|| self.probe.free_step(plan, air, t.t[i], from, self.limit).filter(|(_, held)| holds(held)));
+            let Some((pitch, held)) = rescue else {
+                if stop {
+                    break;
                 }
+                continue;
+            };
+            largest = largest.max((pitch - from).abs());
+            t.pitch[i] = pitch;
+            t.power[i] = held.power;
+            t.flags[i] = held.flags;
+            for (gt, thrust) in t.groups.iter_mut().zip(&held.thrust) {
+                gt.thrust[i] = *thrust;
             }
         }
         largest

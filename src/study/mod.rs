@@ -8,6 +8,7 @@ pub mod mission;
 pub mod oei;
 pub mod optimal;
 pub mod tilt;
+pub mod wat;
 
 use crate::catalog::Aircraft;
 use crate::mission::evaluate::design_incidence;
@@ -102,6 +103,7 @@ pub fn each(v: &mut impl Visitor) {
     v.visit::<tilt::Tilt>();
     v.visit::<oei::Oei>();
     v.visit::<optimal::Optimal>();
+    v.visit::<wat::Wat>();
 }
 
 /// Calls `v` for the study named `name` alone: false if no study has that name.

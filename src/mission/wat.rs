@@ -1,0 +1,208 @@
+//! Weight-altitude-temperature limits, the kernel: the largest take-off mass at which an aircraft
+//! flies a criterion from a vertiport at a given elevation on a day at a given ISA offset, found
+//! by bisection over the mission kernel (`evaluate`) and the one-rotor-out kernel (`oei`). The
+//! wing's incidence, rotors, pack and battery stay the aircraft's; only the mass changes. A
+//! criterion is taken to hold at every mass below one at which it holds (more weight never
+//! helps a hover or a climb); the bisection finds the edge to within its step.
+
+use super::evaluate::{evaluate, MissionResult, Settings, Status};
+use super::fly::flag;
+use super::oei::first_unsurvivable;
+use super::plan::MissionParams;
+use crate::catalog::Aircraft;
+use crate::vocab::{Landing, Mission, SegmentKind};
+use serde::{Deserialize, Serialize};
+
+/// What a take-off mass must allow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Criterion {
+    /// The whole main mission and its reserve, every limit kept (trim, thrust, motor rating,
+    /// blade loading, tip Mach; with a pack its power, C-rate, voltage and charge), and energy
+    /// left for a cruise (a route: the route flown with its reserve).
+    Mission,
+    /// The main mission's hover and transition segments alone, every limit kept (the pack's
+    /// where it binds in one of them); the cruise's energy is not asked for.
+    HoverTransition,
+    /// Those segments also with one rotor failed at any instant (`oei`: quasi-steady, its mirror
+    /// with it off the centre line), the degraded aircraft within every limit.
+    OneRotorOut,
+}
+
+impl Criterion {
+    pub const ALL: [Criterion; 3] = [Criterion::Mission, Criterion::HoverTransition, Criterion::OneRotorOut];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Criterion::Mission => "mission",
+            Criterion::HoverTransition => "hover_transition",
+            Criterion::OneRotorOut => "one_rotor_out",
+        }
+    }
+}
+
+/// Whether one mass flies a criterion, and if not the limit it breaks first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    pub ok: bool,
+    /// Flag or pack limit names joined by `+` (`thrust_limit`, `power_limit`, `soc_floor`, ...),
+    /// `energy` where no cruise is left, empty when it flies.
+    pub limit: String,
+    /// Where: the segment, and for one rotor out the failed group.
+    pub segment: Option<SegmentKind>,
+    pub group: Option<String>,
+}
+
+impl Verdict {
+    fn flies() -> Self {
+        Verdict { ok: true, limit: String::new(), segment: None, group: None }
+    }
+
+    fn broken(limit: String, segment: Option<SegmentKind>) -> Self {
+        Verdict { ok: false, limit, segment, group: None }
+    }
+}
+
+/// The first limit a flown mission breaks among its segments `within` (None: every segment's
+/// limits hold), in flight order: a step flag, or the pack's limit met in one of them.
+fn broken_in(m: &MissionResult, within: impl Fn(SegmentKind) -> bool) -> Option<Verdict> {
+    if let Some(s) = m.segments.iter().find(|s| within(s.kind) && s.flags & flag::FAILING != 0) {
+        return Some(Verdict::broken(flag::names(s.flags & flag::FAILING).join("+"), Some(s.kind)));
+    }
+    // (a pack that can fly the mission names the limit met beyond its longest cruise: no break)
+    let pack_failed = m.reason.contains("pack: ");
+    m.binding
+        .as_ref()
+        .filter(|b| pack_failed && b.mission == if m.mission == Mission::Main { 0 } else { 1 } && within(b.segment))
+        .map(|b| Verdict::broken(b.names.clone(), Some(b.segment)))
+}
+
+/// Whether `aircraft` (at its mass) flies `criterion` with `landing`, in `params`' conditions.
+pub fn verdict(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    landing: Landing,
+    settings: Settings,
+    criterion: Criterion,
+) -> Verdict {
+    let settings = Settings { keep_traces: false, ..settings };
+    let (main, reserve) = evaluate(aircraft, params, landing, settings);
+    let vertical = |k: SegmentKind| k != SegmentKind::Cruise;
+    match criterion {
+        Criterion::Mission => {
+            for m in [&main, &reserve] {
+                if let Some(v) = broken_in(m, |_| true) {
+                    return v;
+                }
+            }
+            let short = match main.route {
+                Some(route) => !route.feasible,
+                None => main.range_with_reserve.unwrap_or(main.range) <= 0.0,
+            };
+            if short {
+                // A route's pack names the limit it lands against (the charge's floor).
+                return match main.binding.as_ref() {
+                    Some(b) => Verdict::broken(b.names.clone(), Some(b.segment)),
+                    None => Verdict::broken("energy".into(), None),
+                };
+            }
+            match [&main, &reserve].into_iter().find(|m| m.status == Status::Failed) {
+                Some(m) => Verdict::broken(m.reason.split(';').next().unwrap_or_default().to_string(), None),
+                None => Verdict::flies(),
+            }
+        }
+        Criterion::HoverTransition | Criterion::OneRotorOut => {
+            if let Some(v) = broken_in(&main, vertical) {
+                return v;
+            }
+            if criterion == Criterion::HoverTransition {
+                return Verdict::flies();
+            }
+            match first_unsurvivable(aircraft, params, landing, settings, &vertical) {
+                Some(r) => Verdict {
+                    ok: false,
+                    limit: r.reason.clone(),
+                    segment: Some(r.segment),
+                    group: Some(r.failed_group.clone()),
+                },
+                None => Verdict::flies(),
+            }
+        }
+    }
+}
+
+/// The edge a bisection found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Edge {
+    /// The largest take-off mass that flies, kg (None: not even the range's least).
+    pub max_mass: Option<f64>,
+    /// The range's greatest flies: the edge lies above the range searched.
+    pub above_range: bool,
+    /// What the least mass that does not fly breaks (at the range's least when none flies; empty
+    /// when the greatest flies).
+    pub binding: Verdict,
+    /// Missions (or one-rotor-out assessments) flown.
+    pub evaluations: usize,
+}
+
+/// The largest mass within `range` (kg) at which `aircraft` flies `criterion`, to `step` kg:
+/// the bisection starts from the aircraft's own mass where that flies.
+pub fn largest_mass(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    landing: Landing,
+    settings: Settings,
+    criterion: Criterion,
+    range: (f64, f64),
+    step: f64,
+) -> Edge {
+    largest_mass_below(aircraft, params, landing, settings, criterion, range, step, None)
+}
+
+/// `largest_mass`, given what breaks at the range's greatest mass where that is known (a mass
+/// that cannot fly the hover and transitions flies neither the mission nor one rotor out).
+#[allow(clippy::too_many_arguments)]
+pub fn largest_mass_below(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    landing: Landing,
+    settings: Settings,
+    criterion: Criterion,
+    range: (f64, f64),
+    step: f64,
+    top: Option<Verdict>,
+) -> Edge {
+    let mut evaluations = 0;
+    let mut at = |mass: f64| {
+        evaluations += 1;
+        verdict(&Aircraft { mass, ..aircraft.clone() }, params, landing, settings, criterion)
+    };
+    let (mut lo, mut hi) = range;
+    let top = top.unwrap_or_else(|| at(hi));
+    if top.ok {
+        return Edge { max_mass: Some(hi), above_range: true, binding: top, evaluations };
+    }
+    let mut binding = top;
+    // From the aircraft's own mass where it flies (a light aircraft held level can fail where
+    // a heavier one flies: its wing out-lifts the weight), else from the range's least.
+    let own = aircraft.mass;
+    if own > lo && own < hi && at(own).ok {
+        lo = own;
+    } else {
+        let bottom = at(lo);
+        if !bottom.ok {
+            return Edge { max_mass: None, above_range: false, binding: bottom, evaluations };
+        }
+    }
+    while hi - lo > step {
+        let mid = 0.5 * (lo + hi);
+        let v = at(mid);
+        if v.ok {
+            lo = mid;
+        } else {
+            hi = mid;
+            binding = v;
+        }
+    }
+    Edge { max_mass: Some(lo), above_range: false, binding, evaluations }
+}

@@ -1,0 +1,340 @@
+//! Weight-altitude-temperature limits (`study = "wat"`, `[wat]`): for each case and landing, over
+//! a grid of vertiport elevation and ISA offset, the largest take-off mass (by bisection,
+//! `mission::wat`) at which the aircraft flies the whole main mission, its hover and transition
+//! segments alone, and those segments with one rotor failed at the worst instant. A row per
+//! aircraft x case x landing x criterion x offset x elevation in `wat.parquet`, with the limit
+//! that binds just above; `plots/wat.png`, the chart operators read: mass against elevation, a
+//! line per temperature, a row of panels (one per criterion) per aircraft.
+
+use super::{CaseOutcome, Study};
+use crate::mission::plan::{Conditions, MissionParams};
+use crate::mission::wat::{largest_mass_below, Criterion, Edge};
+use crate::output::present::plots::{figure, Panel, Series};
+use crate::output::write::columns::Columns;
+use crate::physics::atmosphere::Model;
+use crate::pipeline::{Case, Plan};
+use crate::vocab::Landing;
+use rayon::prelude::*;
+use serde::Deserialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// `[wat]`: the chart's grid and the masses searched.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WatSpec {
+    /// Vertiport elevations, m (default 0 to 4,500 by 500: a helicopter chart's span).
+    pub elevations_m: Vec<f64>,
+    /// The day's temperature above the ISA's, K (default -20, 0, 10, 20, 30).
+    pub isa_offsets_k: Vec<f64>,
+    /// What a mass must allow (default all three: `mission`, `hover_transition`,
+    /// `one_rotor_out`).
+    pub criteria: Vec<Criterion>,
+    /// The masses searched, kg (default half and two and a half times the case's mass).
+    pub min_mass_kg: Option<f64>,
+    pub max_mass_kg: Option<f64>,
+    /// The bisection's resolution, kg.
+    pub mass_step_kg: f64,
+}
+
+impl Default for WatSpec {
+    fn default() -> Self {
+        WatSpec {
+            elevations_m: (0..10).map(|i| 500.0 * i as f64).collect(),
+            isa_offsets_k: vec![-20.0, 0.0, 10.0, 20.0, 30.0],
+            criteria: Criterion::ALL.to_vec(),
+            min_mass_kg: None,
+            max_mass_kg: None,
+            mass_step_kg: 1.0,
+        }
+    }
+}
+
+impl WatSpec {
+    /// Refuses a grid or a range the search cannot mean: (field, reason).
+    fn check(&self) -> Result<(), (String, String)> {
+        let within = |field: &str, v: &[f64], lo: f64, hi: f64| {
+            if v.is_empty() || v.iter().any(|x| !(x.is_finite() && (lo..=hi).contains(x))) {
+                return Err((field.to_string(), format!("needs one or more values within [{lo}, {hi}]")));
+            }
+            Ok(())
+        };
+        // (the bounds of `[conditions]`)
+        within("elevations_m", &self.elevations_m, -500.0, 6000.0)?;
+        within("isa_offsets_k", &self.isa_offsets_k, -60.0, 60.0)?;
+        if self.criteria.is_empty() {
+            return Err(("criteria".into(), "needs one or more of mission, hover_transition, one_rotor_out".into()));
+        }
+        for (field, v) in [("min_mass_kg", self.min_mass_kg), ("max_mass_kg", self.max_mass_kg)] {
+            if v.is_some_and(|m| !(m.is_finite() && m > 0.0)) {
+                return Err((field.into(), "must be a positive mass".into()));
+            }
+        }
+        if let (Some(lo), Some(hi)) = (self.min_mass_kg, self.max_mass_kg) {
+            if lo >= hi {
+                return Err(("max_mass_kg".into(), format!("must be above min_mass_kg ({lo})")));
+            }
+        }
+        if !(self.mass_step_kg.is_finite() && self.mass_step_kg > 0.0) {
+            return Err(("mass_step_kg".into(), "must be positive".into()));
+        }
+        Ok(())
+    }
+
+    /// The masses searched for an aircraft of `mass` kg.
+    fn range(&self, mass: f64) -> (f64, f64) {
+        let lo = self.min_mass_kg.unwrap_or(0.5 * mass);
+        (lo, self.max_mass_kg.unwrap_or((2.5 * mass).max(lo + self.mass_step_kg)))
+    }
+}
+
+/// One point of the chart.
+#[derive(Debug, Clone)]
+pub struct WatPoint {
+    pub landing: Landing,
+    pub criterion: Criterion,
+    /// m.
+    pub elevation: f64,
+    /// K.
+    pub isa_offset: f64,
+    pub edge: Edge,
+}
+
+/// One case's chart, or why the case could not be built.
+pub type Chart = CaseOutcome<Vec<WatPoint>>;
+
+pub struct Wat {
+    pub spec: WatSpec,
+}
+
+impl Study for Wat {
+    const NAME: &'static str = "wat";
+    const SETTINGS: Option<&'static str> = Some("wat");
+    const KINDS: &'static [&'static str] = &["wat"];
+    const TABLES: &'static [&'static str] = &["wat.parquet", "plots"];
+    type Outcome = Chart;
+
+    /// Its missions keep no traces: a row per chart point is all it holds.
+    const FLIES_MISSIONS: bool = false;
+
+    fn load(settings: Option<toml::Value>) -> Result<Self, (String, String)> {
+        let spec: WatSpec = super::settings(settings)?;
+        spec.check()?;
+        Ok(Wat { spec })
+    }
+
+    /// Elevation and temperature mean nothing in the paper's constant density.
+    fn check(&self, plan: &Plan, _cases: usize) -> Result<(), String> {
+        if plan.settings.atmosphere.model == Model::PaperConstant {
+            return Err("study = \"wat\" needs atmosphere = \"isa\": the paper's constant density does not change \
+                        with elevation or temperature"
+                .into());
+        }
+        Ok(())
+    }
+
+    fn evaluate(&self, plan: &Plan, case: &Case) -> Chart {
+        let s = &self.spec;
+        let points = super::resolved(plan, case).map(|(aircraft, params)| {
+            let range = s.range(aircraft.mass);
+            let mut grid = Vec::new();
+            for &landing in &plan.landings_for(&aircraft) {
+                for &isa_offset in &s.isa_offsets_k {
+                    for &elevation in &s.elevations_m {
+                        grid.push((landing, isa_offset, elevation));
+                    }
+                }
+            }
+            let mut points: Vec<WatPoint> = grid
+                .into_par_iter()
+                .flat_map_iter(|(landing, isa_offset, elevation)| {
+                    // The chart's vertiport: the mission departs and lands at its elevation.
+                    let conditions = Conditions {
+                        elevation_m: elevation,
+                        isa_offset_k: isa_offset,
+                        landing_elevation_m: None,
+                        ..params.conditions
+                    };
+                    let at = MissionParams { conditions, ..params };
+                    let edge = |criterion, range, top| {
+                        largest_mass_below(
+                            &aircraft,
+                            &at,
+                            landing,
+                            plan.settings,
+                            criterion,
+                            range,
+                            s.mass_step_kg,
+                            top,
+                        )
+                    };
+                    // The hover and transitions first: above their edge neither the mission nor
+                    // one rotor out flies, so it bounds their search.
+                    let vertical = edge(Criterion::HoverTransition, range, None);
+                    let below = match (&vertical.max_mass, vertical.above_range) {
+                        (Some(m), false) => ((range.0).min(*m), *m + s.mass_step_kg),
+                        _ => range,
+                    };
+                    let top = (!vertical.above_range && vertical.max_mass.is_some()).then(|| vertical.binding.clone());
+                    s.criteria
+                        .iter()
+                        .map(|&criterion| {
+                            let e = match criterion {
+                                Criterion::HoverTransition => vertical.clone(),
+                                _ if vertical.max_mass.is_none() => Edge { evaluations: 0, ..vertical.clone() },
+                                _ => edge(criterion, below, top.clone()),
+                            };
+                            WatPoint { landing, criterion, elevation, isa_offset, edge: e }
+                        })
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            points.sort_by_key(|p| Criterion::ALL.iter().position(|c| *c == p.criterion));
+            points
+        });
+        Chart::of(plan, case, points)
+    }
+
+    fn ids<'a>(&self, c: &'a Chart) -> (&'a str, &'a str) {
+        c.ids()
+    }
+
+    fn failure(&self, c: &Chart) -> Option<String> {
+        c.result.as_ref().err().cloned()
+    }
+
+    fn tables(&self, _plan: &Plan, outcomes: &[&Chart]) -> Vec<(&'static str, Columns)> {
+        let rows: Vec<(&Chart, &WatPoint)> =
+            outcomes.iter().flat_map(|c| c.result.iter().flatten().map(move |p| (*c, p))).collect();
+        let mut c = Columns::new();
+        c.text("case", rows.iter().map(|r| Some(r.0.case_id.as_str())))
+            .uint("case_index", rows.iter().map(|r| Some(r.0.case_index as u32)))
+            .text("landing", rows.iter().map(|r| Some(r.1.landing.name())))
+            .text("criterion", rows.iter().map(|r| Some(r.1.criterion.name())))
+            .uint(
+                "criterion_index",
+                rows.iter().map(|r| Criterion::ALL.iter().position(|k| *k == r.1.criterion).map(|i| i as u32)),
+            )
+            .float("isa_offset_k", "K", rows.iter().map(|r| Some(r.1.isa_offset)))
+            .float("elevation_m", "m", rows.iter().map(|r| Some(r.1.elevation)))
+            .float("max_mass_kg", "kg", rows.iter().map(|r| r.1.edge.max_mass))
+            .boolean("above_range", rows.iter().map(|r| Some(r.1.edge.above_range)))
+            .text("binding_limit", rows.iter().map(|r| Some(r.1.edge.binding.limit.as_str()).filter(|s| !s.is_empty())))
+            .text("binding_segment", rows.iter().map(|r| r.1.edge.binding.segment.map(|k| k.name())))
+            .text("binding_group", rows.iter().map(|r| r.1.edge.binding.group.as_deref()))
+            .uint("evaluations", rows.iter().map(|r| Some(r.1.edge.evaluations as u32)));
+        vec![("wat", c)]
+    }
+
+    fn keeps(&self, _plan: &Plan) -> bool {
+        true
+    }
+
+    fn finish(&self, plan: &Plan, dir: &Path, kept: &[Chart]) -> Result<Option<String>, String> {
+        // The first case of each aircraft.
+        let mut firsts: Vec<&Chart> = Vec::new();
+        for c in kept.iter().filter(|c| c.result.is_ok()) {
+            if !firsts.iter().any(|f| f.aircraft_id == c.aircraft_id) {
+                firsts.push(c);
+            }
+        }
+        if firsts.is_empty() {
+            return Ok(None);
+        }
+        if plan.outputs.plots {
+            chart(&dir.join("plots"), &firsts, &self.spec.criteria)?;
+        }
+        Ok(Some(table(&firsts, &self.spec)))
+    }
+
+    fn consolidate(dir: &Path) -> Result<String, String> {
+        use crate::output::present::aggregate;
+        let manifests = aggregate::verified(dir)?;
+        let by = ["case_index", "landing", "criterion_index", "isa_offset_k", "elevation_m"];
+        let rows = aggregate::consolidate_kind(dir, &manifests, "wat", &by)?.map_or(0, |df| df.height());
+        let cases: usize = manifests.iter().map(|m| m.cases).sum();
+        Ok(format!("WAT study: {rows} chart points over {cases} cases in wat.parquet\n"))
+    }
+}
+
+/// `plots/wat.png`: per aircraft (its first case and landing) a row of panels, one per
+/// criterion, of the largest take-off mass against elevation, a line per ISA offset.
+fn chart(dir: &Path, charts: &[&Chart], criteria: &[Criterion]) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut panels = Vec::new();
+    for c in charts {
+        let points = c.result.as_ref().map_err(|e| e.clone())?;
+        let Some(landing) = points.first().map(|p| p.landing) else { continue };
+        for &criterion in criteria {
+            let mut offsets: Vec<f64> = Vec::new();
+            for p in points.iter().filter(|p| p.criterion == criterion) {
+                if !offsets.contains(&p.isa_offset) {
+                    offsets.push(p.isa_offset);
+                }
+            }
+            let series = offsets
+                .iter()
+                .map(|&dt| Series {
+                    name: format!("ISA{dt:+}"),
+                    points: points
+                        .iter()
+                        .filter(|p| p.landing == landing && p.criterion == criterion && p.isa_offset == dt)
+                        .map(|p| (p.elevation, p.edge.max_mass.unwrap_or(f64::NAN)))
+                        .collect(),
+                })
+                .collect();
+            let title = format!("{} ({}): {}", c.aircraft_id, landing.name(), criterion.name());
+            panels.push(Panel::new(&title, "vertiport elevation, m", "largest take-off mass, kg", series));
+        }
+    }
+    figure(&dir.join("wat.png"), "Weight-altitude-temperature limits", &panels, criteria.len())
+}
+
+/// Per aircraft and criterion: the largest mass at sea level in the ISA, at the highest
+/// vertiport on the hottest day, and what binds there.
+fn table(charts: &[&Chart], spec: &WatSpec) -> String {
+    let lowest = spec.elevations_m.iter().copied().fold(f64::INFINITY, f64::min);
+    let highest = spec.elevations_m.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let coolest = spec.isa_offsets_k.iter().copied().fold(f64::INFINITY, |a, b| if b.abs() < a.abs() { b } else { a });
+    let hottest = spec.isa_offsets_k.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut s = String::new();
+    let _ = writeln!(s, "WAT study: largest take-off mass, kg (what binds just above it)");
+    let _ = writeln!(
+        s,
+        "{:<16} {:<17} {:>24} {:>28}",
+        "aircraft",
+        "criterion",
+        format!("{lowest} m, ISA{coolest:+}"),
+        format!("{highest} m, ISA{hottest:+}")
+    );
+    for c in charts {
+        let Ok(points) = &c.result else { continue };
+        let Some(landing) = points.first().map(|p| p.landing) else { continue };
+        for &criterion in &spec.criteria {
+            let cell = |e: f64, dt: f64| {
+                points
+                    .iter()
+                    .find(|p| {
+                        p.landing == landing && p.criterion == criterion && p.elevation == e && p.isa_offset == dt
+                    })
+                    .map_or("-".to_string(), |p| {
+                        let b = &p.edge.binding;
+                        let why = if p.edge.above_range { "above range".to_string() } else { b.limit.clone() };
+                        match p.edge.max_mass {
+                            Some(m) => format!("{m:.0} ({why})"),
+                            None => format!("none ({why})"),
+                        }
+                    })
+            };
+            let _ = writeln!(
+                s,
+                "{:<16} {:<17} {:>24} {:>28}",
+                c.aircraft_id,
+                criterion.name(),
+                cell(lowest, coolest),
+                cell(highest, hottest)
+            );
+        }
+    }
+    s
+}

@@ -1,0 +1,172 @@
+//! Weight-altitude-temperature limits (`study = "wat"`): the bisection's edge where the binding
+//! limit is analytic (a rotor thrust rating, a motor rating), and the study run end to end.
+
+mod common;
+
+use evtol_mission::catalog::{self, Aircraft};
+use evtol_mission::mission::evaluate::{design_incidence, Settings};
+use evtol_mission::mission::pitch::AttitudeSpec;
+use evtol_mission::mission::plan::{Conditions, MissionParams};
+use evtol_mission::mission::wat::{largest_mass, Criterion};
+use evtol_mission::physics::atmosphere::Atmosphere;
+use evtol_mission::physics::wing::Flow;
+use evtol_mission::physics::G;
+use evtol_mission::vocab::{Landing, SegmentKind};
+use std::path::Path;
+use std::process::Command;
+
+fn load(id: &str) -> Aircraft {
+    catalog::load(Path::new(&format!("catalog/{id}.toml"))).unwrap()
+}
+
+/// The paper's mission, its attitude solved, from a vertiport at `elevation_m` in the ISA.
+fn at(elevation_m: f64) -> (MissionParams, Settings) {
+    let conditions = Conditions { elevation_m, ..Conditions::default() };
+    let settings = Settings { atmosphere: Atmosphere::ISA, ..Settings::default() };
+    (MissionParams { conditions, attitude: AttitudeSpec::default(), ..MissionParams::default() }, settings)
+}
+
+/// The generic aircraft solved (held level, its transition climb asks the rear lift rotors
+/// for about a third more than the hover does, and binds first), its rear lift rotors `rated`.
+fn generic(rated: impl Fn(&mut evtol_mission::catalog::RotorGroup)) -> Aircraft {
+    let mut a = load("generic-tilt");
+    rated(a.groups.iter_mut().find(|g| g.name == "rear_lift").unwrap());
+    a
+}
+
+/// The wing's download in the hover climb at `rho`, N (positive down): the climb's steady rate
+/// (Table 1: 15.24 m in 6 s) through a level wing.
+fn download(a: &Aircraft, params: &MissionParams, rho: f64) -> f64 {
+    let climb = params.hover_altitude_m / params.main.hover_climb_s;
+    -a.wing.state_in(&Flow::new(0.0, climb), 0.0, rho).force_z
+}
+
+#[test]
+fn a_thrust_rating_binds_in_the_hover_at_the_rotors_total_over_g_at_any_elevation() {
+    // The generic aircraft: four front rotors at +3 m, four rear at -3 m. In the hover the moment
+    // balance splits the vertical force equally between them, so rear rotors rated 6 kN hold
+    // 2 x 4 x 6 kN = 48 kN in all. The hover climb climbs at a steady rate, so the rotors carry
+    // the weight and the wing's download in the climb's flow: the largest mass is
+    // (48 kN - download) / g, about 4,880 kg. A force rating does not depend on the air: the edge
+    // moves between sea level and 1,500 m only by the download, which scales with the density.
+    let a = generic(|g| g.max_thrust = 6000.0);
+    let mut edges = Vec::new();
+    for elevation in [0.0, 1500.0] {
+        let (params, settings) = at(elevation);
+        let mut a = a.clone();
+        let air = settings.for_case(&params).atmosphere;
+        assert!(design_incidence(&mut a, &params, air));
+        let range = (0.5 * a.mass, 3.0 * a.mass);
+        let e = largest_mass(&a, &params, Landing::Vertical, settings, Criterion::HoverTransition, range, 1.0);
+        let m = e.max_mass.expect("a mass flies");
+        assert_eq!((e.binding.limit.as_str(), e.binding.segment), ("thrust_limit", Some(SegmentKind::HoverClimb)));
+        let hand = (48_000.0 - download(&a, &params, air.density(0.0))) / G;
+        eprintln!("{elevation} m: {m:.1} kg, hand {hand:.1} kg");
+        // The bisection's 1 kg, and the pitch the schedule may take in the climb.
+        assert!(m <= hand && m > hand - 1.5, "{m} kg against {hand} kg");
+        edges.push(m);
+    }
+    assert!(edges[1] > edges[0], "less download in thinner air: {edges:?}");
+}
+
+#[test]
+fn a_motor_rating_binds_in_the_hover_where_momentum_theory_puts_it_at_each_density() {
+    // Rear rotors rated 150 kW. Each of the eight rotors carries an eighth of the weight and the
+    // download (the moment balance, as above) in the hover climb at its steady rate v_c, and
+    // draws (Eqs. 1-7 at no in-plane speed) P = T (kappa v_i + v_c) + sigma C_d0 / 8 rho A V_t^3,
+    // with momentum theory's v_i = -v_c / 2 + sqrt(v_c^2 / 4 + T / (2 rho A)). Solving P = 150 kW
+    // for T by bisection gives the largest mass, 8 T / g less the download over g: lower in
+    // thinner air, where each newton of thrust costs more induced power.
+    let a = generic(|g| g.max_power = Some(150e3));
+    let r = a.groups.iter().find(|g| g.name == "rear_lift").unwrap().rotor;
+    let mut edges = Vec::new();
+    for elevation in [0.0, 2000.0] {
+        let (params, settings) = at(elevation);
+        let mut a = a.clone();
+        let air = settings.for_case(&params).atmosphere;
+        assert!(design_incidence(&mut a, &params, air));
+        let rho = air.density(0.0);
+        let area = std::f64::consts::PI * r.radius * r.radius;
+        let vc = params.hover_altitude_m / params.main.hover_climb_s;
+        let power = |t: f64| {
+            let vi = -0.5 * vc + (0.25 * vc * vc + t / (2.0 * rho * area)).sqrt();
+            t * (r.kappa * vi + vc) + r.solidity * r.cd0 / 8.0 * rho * area * r.tip_speed.powi(3)
+        };
+        let (mut lo, mut hi) = (0.0, 1e5);
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if power(mid) < 150e3 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let hand = (8.0 * lo - download(&a, &params, rho)) / G;
+        let range = (0.5 * a.mass, 3.0 * a.mass);
+        let e = largest_mass(&a, &params, Landing::Vertical, settings, Criterion::HoverTransition, range, 1.0);
+        let m = e.max_mass.expect("a mass flies");
+        eprintln!("{elevation} m: {m:.1} kg, hand {hand:.1} kg, {:?}", e.binding);
+        assert_eq!((e.binding.limit.as_str(), e.binding.segment), ("power_limit", Some(SegmentKind::HoverClimb)));
+        // Within 0.1 %: the bisection's 1 kg, and the schedule's pitch in the climb, which moves
+        // the split between the groups (the hand calculation holds the aircraft level).
+        assert!((m / hand - 1.0).abs() < 1e-3, "{m} kg against {hand} kg");
+        edges.push(m);
+    }
+    assert!(edges[1] < edges[0], "a lower edge in thinner air: {edges:?}");
+}
+
+#[test]
+fn the_study_writes_its_chart_and_refuses_the_constant_density() {
+    // A chart of the S4-like: two elevations x two offsets x two criteria, a row each, every
+    // mass found within its range (or the range said), the chart drawn. Sharded, the same table.
+    let dir = std::env::temp_dir().join(format!("evtol-wat-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let catalog = Path::new(env!("CARGO_MANIFEST_DIR")).join("catalog");
+    let text = |atmosphere: &str| {
+        format!(
+            "study = \"wat\"\ncatalog = {:?}\naircraft = [\"s4-like\"]\nattitude = \"level\"\natmosphere = {atmosphere:?}\n\
+             [mission]\ntolerance = 1e-4\n[wat]\nelevations_m = [0, 3000]\nisa_offsets_k = [0, 30]\n\
+             criteria = [\"mission\", \"hover_transition\"]\n[outputs]\nplots = true\n",
+            catalog.display().to_string()
+        )
+    };
+    let p = dir.join("wat.toml");
+    std::fs::write(&p, text("isa")).unwrap();
+    let evtol = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_evtol")).args(args).output().unwrap();
+    let out = dir.join("out");
+    let o = evtol(&["run", p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = out.join("wat.parquet");
+    let criteria = common::texts(&table, "criterion");
+    assert_eq!(criteria.len(), 8);
+    assert_eq!(criteria.iter().filter(|c| *c == "mission").count(), 4);
+    // Thinner, hotter air never allows more: at 3,000 m ISA+30 each criterion's mass is at most
+    // its sea-level ISA one; the mission's never exceeds its hover and transitions'.
+    let masses: Vec<f64> = common::texts(&table, "max_mass_kg").iter().map(|m| m.parse().unwrap()).collect();
+    let (elevation, offset) = (common::texts(&table, "elevation_m"), common::texts(&table, "isa_offset_k"));
+    let mass = |c: &str, e: &str, dt: &str| {
+        (0..8)
+            .find(|&i| {
+                criteria[i] == c
+                    && elevation[i].parse::<f64>().unwrap() == e.parse::<f64>().unwrap()
+                    && offset[i].parse::<f64>().unwrap() == dt.parse::<f64>().unwrap()
+            })
+            .map(|i| masses[i])
+            .unwrap()
+    };
+    for c in ["mission", "hover_transition"] {
+        assert!(mass(c, "3000", "30") <= mass(c, "0", "0"), "{c}");
+    }
+    assert!(mass("mission", "0", "0") <= mass("hover_transition", "0", "0"));
+    assert!(std::fs::metadata(out.join("plots/wat.png")).unwrap().len() > 10_000, "the chart");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("largest take-off mass"), "{stdout}");
+    // The paper's constant density cannot make a chart of elevation and temperature.
+    std::fs::write(&p, text("paper_constant")).unwrap();
+    let o = evtol(&["run", p.to_str().unwrap(), "--out", dir.join("refused").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("atmosphere = \"isa\""), "{err}");
+    assert!(!dir.join("refused").exists(), "nothing written");
+    let _ = std::fs::remove_dir_all(&dir);
+}
