@@ -2,8 +2,9 @@
 //! SC-VTOL's "Enhanced" category asks for continued safe flight and landing after a failure).
 //! For each case, landing and rotor group, the main mission is flown again at every step by the
 //! aircraft with that group's failed rotor gone: its thrust capacity and disk area lost, the rest
-//! re-trimmed under the attitude the mission flies (held pitch in the transitions and hovers,
-//! pitch solved in the wing-borne cruise: pitch is not changed to recover). The model is
+//! re-trimmed under the attitude the mission flies (level: held pitch in the transitions and
+//! hovers, not changed to recover; solved: re-pitched within its range where the intact
+//! schedule's pitch breaks a limit; the wing-borne cruise's pitch solved either way). The model is
 //! quasi-steady, so a step is survivable when the degraded aircraft trims there within its
 //! thrust, blade-loading and motor limits; the transient of the failure itself is not modelled.
 //!

@@ -283,7 +283,13 @@ fn chart(dir: &Path, charts: &[&Chart], criteria: &[Criterion]) -> Result<(), St
                         .collect(),
                 })
                 .collect();
-            let title = format!("{} ({}): {}", c.aircraft_id, landing.name(), criterion.name());
+            let mut title = format!("{} ({}): {}", c.aircraft_id, landing.name(), criterion.name());
+            let here: Vec<&WatPoint> =
+                points.iter().filter(|p| p.landing == landing && p.criterion == criterion).collect();
+            if here.iter().all(|p| p.edge.max_mass.is_none()) {
+                let why = here.first().map_or("", |p| p.edge.binding.limit.as_str());
+                title.push_str(&format!(": none ({why})"));
+            }
             panels.push(Panel::new(&title, "vertiport elevation, m", "largest take-off mass, kg", series));
         }
     }

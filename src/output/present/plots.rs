@@ -51,6 +51,21 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Writes a figure of `panels` (in a grid `cols` wide) to `path` as PNG.
+/// An axis label: whole numbers from 100 up (no "1500.0" run into its neighbour), else at most
+/// three decimals, trailing zeros dropped.
+fn tick(v: f64) -> String {
+    if v.abs() >= 100.0 {
+        return format!("{v:.0}");
+    }
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.into()
+    }
+}
+
 pub fn figure(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Result<(), String> {
     register_font();
     let cols = cols.max(1).min(panels.len().max(1));
@@ -73,6 +88,8 @@ pub fn figure(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Result
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .x_desc(&panel.x_label)
             .y_desc(&panel.y_label)
             .label_style(("sans-serif", 14))
