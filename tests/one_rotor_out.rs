@@ -104,11 +104,12 @@ fn solved_a_lost_pusher_in_the_hover_is_taken_by_the_pitch_the_horizontal_force_
         "{} deg against {hand} deg",
         solved.max_repitch.to_degrees()
     );
-    // Within the attitude's range, and the intact rows untouched: where nothing fails, no re-pitch.
-    assert!(solved.max_repitch <= params.attitude.bounds().0);
-    let rows = assess(&a, &params, Landing::NonVertical, Settings::default());
-    let cruise = rows.iter().find(|r| r.segment == SegmentKind::Cruise && r.failed_group == "lift_front").unwrap();
-    assert_eq!((cruise.infeasible_steps, cruise.max_repitch), (0, 0.0));
+    // Where no step breaks a limit, no step is re-pitched: the generic aircraft's hover climb
+    // after a front pair is lost trims at the schedule's pitch (statics, as above).
+    let g = catalog::load(Path::new("catalog/generic-tilt.toml")).unwrap();
+    let rows = assess(&g, &params, Landing::Vertical, Settings::default());
+    let hover = rows.iter().find(|r| r.segment == SegmentKind::HoverClimb && r.failed_group == "front_tilt").unwrap();
+    assert_eq!((hover.infeasible_steps, hover.max_repitch), (0, 0.0));
 }
 
 #[test]

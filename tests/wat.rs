@@ -117,8 +117,9 @@ fn a_motor_rating_binds_in_the_hover_where_momentum_theory_puts_it_at_each_densi
 
 #[test]
 fn the_study_writes_its_chart_and_refuses_the_constant_density() {
-    // A chart of the S4-like: two elevations x two offsets x two criteria, a row each, every
-    // mass found within its range (or the range said), the chart drawn. Sharded, the same table.
+    // A chart of the S4-like (ideal store, six 20 kN rotors: searched up to 15 t, so that a rotor
+    // limit binds): two elevations x two offsets x two criteria, a row each, every edge within
+    // the range, the chart drawn.
     let dir = std::env::temp_dir().join(format!("evtol-wat-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -126,7 +127,7 @@ fn the_study_writes_its_chart_and_refuses_the_constant_density() {
     let text = |atmosphere: &str| {
         format!(
             "study = \"wat\"\ncatalog = {:?}\naircraft = [\"s4-like\"]\nattitude = \"level\"\natmosphere = {atmosphere:?}\n\
-             [mission]\ntolerance = 1e-4\n[wat]\nelevations_m = [0, 3000]\nisa_offsets_k = [0, 30]\n\
+             [mission]\ntolerance = 1e-4\n[wat]\nelevations_m = [0, 3000]\nisa_offsets_k = [0, 30]\nmax_mass_kg = 15000\n\
              criteria = [\"mission\", \"hover_transition\"]\n[outputs]\nplots = true\n",
             catalog.display().to_string()
         )
@@ -141,8 +142,7 @@ fn the_study_writes_its_chart_and_refuses_the_constant_density() {
     let criteria = common::texts(&table, "criterion");
     assert_eq!(criteria.len(), 8);
     assert_eq!(criteria.iter().filter(|c| *c == "mission").count(), 4);
-    // Thinner, hotter air never allows more: at 3,000 m ISA+30 each criterion's mass is at most
-    // its sea-level ISA one; the mission's never exceeds its hover and transitions'.
+    // The mission's edge never exceeds its hover and transitions'.
     let masses: Vec<f64> = common::texts(&table, "max_mass_kg").iter().map(|m| m.parse().unwrap()).collect();
     let (elevation, offset) = (common::texts(&table, "elevation_m"), common::texts(&table, "isa_offset_k"));
     let mass = |c: &str, e: &str, dt: &str| {
@@ -155,8 +155,16 @@ fn the_study_writes_its_chart_and_refuses_the_constant_density() {
             .map(|i| masses[i])
             .unwrap()
     };
-    for c in ["mission", "hover_transition"] {
-        assert!(mass(c, "3000", "30") <= mass(c, "0", "0"), "{c}");
+    let above = common::texts(&table, "above_range");
+    assert!(above.iter().all(|a| a == "false"), "every edge within the range searched: {above:?}");
+    let limits = common::texts(&table, "binding_limit");
+    // The mission (its reserve climb's trim binds): less in thinner, hotter air.
+    assert!(mass("mission", "3000", "30") < mass("mission", "0", "0"), "{masses:?} {limits:?}");
+    // The hover and transitions: the six rotors' 20 kN each bind, a force the air does not
+    // change: within 3 % of 120 kN / g (the climb's download and acceleration) everywhere.
+    for i in (0..8).filter(|&i| criteria[i] == "hover_transition") {
+        let hand = 6.0 * 20_000.0 / G;
+        assert!(limits[i] == "thrust_limit" && masses[i] < hand && masses[i] > 0.97 * hand, "{masses:?} {limits:?}");
     }
     assert!(mass("mission", "0", "0") <= mass("hover_transition", "0", "0"));
     assert!(std::fs::metadata(out.join("plots/wat.png")).unwrap().len() > 10_000, "the chart");

@@ -32,7 +32,8 @@ const STRIDE: isize = 5;
 /// gives them) for the least energy within `spec`'s bounds: the chain from the pad (level) to
 /// the wing-borne cruise, and from it back to the pad. `air` is the air of each segment. The
 /// cruise keeps its solved pitch, which the chains join at rest. The flown schedule's trim is
-/// checked every `resolution` s.
+/// checked every `resolution` s near an edge, a moving pitch or a break, and every sixth of a
+/// knot spacing elsewhere.
 pub fn schedule(
     aircraft: &crate::catalog::Aircraft,
     spec: &AttitudeSpec,
@@ -109,7 +110,8 @@ pub fn schedule(
         // The cost of every option; with `every_other`, priced at the even knots only and the odd
         // ones' the mean of their neighbours' (a knot's options are its neighbours').
         let table = |idx: &[Vec<usize>], every_other: bool| -> Vec<Vec<f64>> {
-            let priced = |k: usize| !every_other || k % 2 == 0 || k + 2 >= knots;
+            // (the first and last inner knots priced: a neighbour there is a fixed end)
+            let priced = |k: usize| !every_other || k % 2 == 0 || k <= 1 || k + 2 >= knots;
             let mut rows: Vec<Vec<f64>> = (0..knots)
                 .into_par_iter()
                 .map(|k| match k {
@@ -167,13 +169,22 @@ pub fn schedule(
                 let c = &trial.control;
                 let mut dense: Vec<bool> = (0..knots)
                     .map(|k| {
-                        let (a, b) = (k.saturating_sub(1), (k + 1).min(knots - 1));
-                        edge[a..=b].contains(&true) || (c[b] - c[a]).abs() > cell * 1.5
+                        let points = &c[k.saturating_sub(1)..=(k + 1).min(knots - 1)];
+                        let (lo, hi) =
+                            points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &p| (l.min(p), h.max(p)));
+                        edge[k.saturating_sub(1)..=(k + 1).min(knots - 1)].contains(&true) || hi - lo > cell * 1.5
                     })
                     .collect();
                 let mut broken: Vec<usize> =
                     (0..=instants).filter(|&i| (i % sparse == 0 || dense[span(i)]) && breaks(i)).collect();
-                let more: Vec<usize> = broken.iter().map(|&i| span(i)).filter(|&k| !dense[k]).collect();
+                // A sparse instant that breaks: its span and both neighbours, every `resolution`.
+                let mut more: Vec<usize> = broken
+                    .iter()
+                    .flat_map(|&i| [span(i).saturating_sub(1), span(i), (span(i) + 1).min(knots - 1)])
+                    .filter(|&k| !dense[k])
+                    .collect();
+                more.sort_unstable();
+                more.dedup();
                 for k in more {
                     dense[k] = true;
                     broken.extend((0..=instants).filter(|&i| span(i) == k && i % sparse != 0 && breaks(i)));

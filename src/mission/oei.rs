@@ -118,7 +118,7 @@ fn assess_until(
     let mut segments = params.plan(Mission::Main, landing);
     // A solved attitude: the intact aircraft's schedule, which the degraded one keeps (its
     // thrusts and shafts re-trim; its pitch is not re-solved after the failure).
-    if params.attitude.law == super::pitch::Law::Solved {
+    if params.attitude.law == Law::Solved {
         super::attitude::schedule(aircraft, &params.attitude, params.dt_s, &mut segments, |kind| {
             params.air_for(atm, Mission::Main, kind)
         });
@@ -176,6 +176,10 @@ fn assess_until(
                 }
                 union |= f;
                 packs |= b;
+                // (stopping, the steps after the first not re-pitched: their limits are unknown)
+                if until.is_some() && count > 0 {
+                    break;
+                }
             }
             let mut reason = flag::names(union);
             reason.extend(limit_names(packs));
@@ -222,9 +226,9 @@ impl<'a> Repitch<'a> {
     }
 
     /// Each step of a scheduled segment `flown` (`plan` in `air`) that breaks a limit (a flag that
-    /// fails, or `pack_ok(step, power)` false) is flown at the pitch nearest the schedule's at
-    /// which every limit holds, if one does (the grid's, or the one pitch that balances the
-    /// forces and the moment): the trace's pitch, power, flags and group thrusts
+    /// fails, or `pack_ok(step, power)` false) is flown at the grid pitch nearest the schedule's
+    /// at which every limit holds, or where none does, at the one pitch that balances the forces
+    /// and the moment if every limit holds there: the trace's pitch, power, flags and group thrusts
     /// take that step's (the columns the verdict reads). Quasi-steady: the pitch is taken at once,
     /// the rate bound's transient not flown. Returns the largest change, rad.
     /// With `stop`, it returns at the first step no pitch rescues.

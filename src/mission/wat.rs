@@ -64,7 +64,8 @@ impl Verdict {
 }
 
 /// The first limit a flown mission breaks among its segments `within` (None: every segment's
-/// limits hold), in flight order: a step flag, or the pack's limit met in one of them.
+/// limits hold): the first segment's step flags in flight order, else the pack's limit met in
+/// one of them.
 fn broken_in(m: &MissionResult, within: impl Fn(SegmentKind) -> bool) -> Option<Verdict> {
     if let Some(s) = m.segments.iter().find(|s| within(s.kind) && s.flags & flag::FAILING != 0) {
         return Some(Verdict::broken(flag::names(s.flags & flag::FAILING).join("+"), Some(s.kind)));
@@ -90,7 +91,13 @@ pub fn verdict(
     let vertical = |k: SegmentKind| k != SegmentKind::Cruise;
     match criterion {
         Criterion::Mission => {
-            for m in [&main, &reserve] {
+            // An energy rule keeps a share of the charge and flies no reserve mission.
+            let energy_rule = matches!(
+                params.reserve_rule.cruise(params.reserve_range_fraction, params.ground_speed(Mission::Reserve)),
+                super::plan::ReserveCruise::EnergyLeft(_)
+            );
+            let flown: &[&MissionResult] = if energy_rule { &[&main] } else { &[&main, &reserve] };
+            for m in flown {
                 if let Some(v) = broken_in(m, |_| true) {
                     return v;
                 }
@@ -106,7 +113,7 @@ pub fn verdict(
                     None => Verdict::broken("energy".into(), None),
                 };
             }
-            match [&main, &reserve].into_iter().find(|m| m.status == Status::Failed) {
+            match flown.iter().find(|m| m.status == Status::Failed) {
                 Some(m) => Verdict::broken(m.reason.split(';').next().unwrap_or_default().to_string(), None),
                 None => Verdict::flies(),
             }
@@ -141,6 +148,8 @@ pub struct Edge {
     /// What the least mass that does not fly breaks (at the range's least when none flies; empty
     /// when the greatest flies).
     pub binding: Verdict,
+    /// The least mass found not to fly, kg: `binding`'s (None when the greatest flies).
+    pub fails_at: Option<f64>,
     /// Missions (or one-rotor-out assessments) flown.
     pub evaluations: usize,
 }
@@ -180,18 +189,28 @@ pub fn largest_mass_below(
     let (mut lo, mut hi) = range;
     let top = top.unwrap_or_else(|| at(hi));
     if top.ok {
-        return Edge { max_mass: Some(hi), above_range: true, binding: top, evaluations };
+        return Edge { max_mass: Some(hi), above_range: true, binding: top, fails_at: None, evaluations };
     }
     let mut binding = top;
     // From the aircraft's own mass where it flies (a light aircraft held level can fail where
-    // a heavier one flies: its wing out-lifts the weight), else from the range's least.
+    // a heavier one flies: its wing out-lifts the weight); where it does not, below it from the
+    // range's least.
     let own = aircraft.mass;
-    if own > lo && own < hi && at(own).ok {
-        lo = own;
-    } else {
+    let mut from_least = true;
+    if own > lo && own < hi {
+        let v = at(own);
+        if v.ok {
+            lo = own;
+            from_least = false;
+        } else {
+            hi = own;
+            binding = v;
+        }
+    }
+    if from_least {
         let bottom = at(lo);
         if !bottom.ok {
-            return Edge { max_mass: None, above_range: false, binding: bottom, evaluations };
+            return Edge { max_mass: None, above_range: false, binding: bottom, fails_at: Some(lo), evaluations };
         }
     }
     while hi - lo > step {
@@ -204,5 +223,5 @@ pub fn largest_mass_below(
             binding = v;
         }
     }
-    Edge { max_mass: Some(lo), above_range: false, binding, evaluations }
+    Edge { max_mass: Some(lo), above_range: false, binding, fails_at: Some(hi), evaluations }
 }

@@ -135,8 +135,15 @@ impl Study for Wat {
 
     fn evaluate(&self, plan: &Plan, case: &Case) -> Chart {
         let s = &self.spec;
-        let points = super::resolved(plan, case).map(|(aircraft, params)| {
+        let points = super::resolved(plan, case).and_then(|(aircraft, params)| {
             let range = s.range(aircraft.mass);
+            if range.0 + s.mass_step_kg > range.1 {
+                return Err(format!(
+                    "[wat]: the masses searched, {:.0} to {:.0} kg, leave no room for a {} kg step \
+                     (min_mass_kg defaults to half the aircraft's {:.0} kg, max_mass_kg to 2.5 times it)",
+                    range.0, range.1, s.mass_step_kg, aircraft.mass
+                ));
+            }
             let mut grid = Vec::new();
             for &landing in &plan.landings_for(&aircraft) {
                 for &isa_offset in &s.isa_offsets_k {
@@ -171,18 +178,23 @@ impl Study for Wat {
                     // The hover and transitions first: above their edge neither the mission nor
                     // one rotor out flies, so it bounds their search.
                     let vertical = edge(Criterion::HoverTransition, range, None);
-                    let below = match (&vertical.max_mass, vertical.above_range) {
-                        (Some(m), false) => ((range.0).min(*m), *m + s.mass_step_kg),
-                        _ => range,
+                    // (searched up to the least mass found to fail the hover and transitions,
+                    // which fails the others there too, and never reported above their edge)
+                    let (below, top) = match (vertical.max_mass, vertical.fails_at) {
+                        (Some(_), Some(fails)) => ((range.0, fails), Some(vertical.binding.clone())),
+                        _ => (range, None),
                     };
-                    let top = (!vertical.above_range && vertical.max_mass.is_some()).then(|| vertical.binding.clone());
                     s.criteria
                         .iter()
                         .map(|&criterion| {
                             let e = match criterion {
                                 Criterion::HoverTransition => vertical.clone(),
                                 _ if vertical.max_mass.is_none() => Edge { evaluations: 0, ..vertical.clone() },
-                                _ => edge(criterion, below, top.clone()),
+                                _ => {
+                                    let mut e = edge(criterion, below, top.clone());
+                                    e.max_mass = e.max_mass.zip(vertical.max_mass).map(|(m, v)| m.min(v));
+                                    e
+                                }
                             };
                             WatPoint { landing, criterion, elevation, isa_offset, edge: e }
                         })
@@ -190,7 +202,7 @@ impl Study for Wat {
                 })
                 .collect();
             points.sort_by_key(|p| Criterion::ALL.iter().position(|c| *c == p.criterion));
-            points
+            Ok(points)
         });
         Chart::of(plan, case, points)
     }
@@ -301,7 +313,8 @@ fn chart(dir: &Path, charts: &[&Chart], criteria: &[Criterion]) -> Result<(), St
 fn table(charts: &[&Chart], spec: &WatSpec) -> String {
     let lowest = spec.elevations_m.iter().copied().fold(f64::INFINITY, f64::min);
     let highest = spec.elevations_m.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let coolest = spec.isa_offsets_k.iter().copied().fold(f64::INFINITY, |a, b| if b.abs() < a.abs() { b } else { a });
+    let nearest_isa =
+        spec.isa_offsets_k.iter().copied().fold(f64::INFINITY, |a, b| if b.abs() < a.abs() { b } else { a });
     let hottest = spec.isa_offsets_k.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut s = String::new();
     let _ = writeln!(s, "WAT study: largest take-off mass, kg (what binds just above it)");
@@ -310,7 +323,7 @@ fn table(charts: &[&Chart], spec: &WatSpec) -> String {
         "{:<16} {:<17} {:>24} {:>28}",
         "aircraft",
         "criterion",
-        format!("{lowest} m, ISA{coolest:+}"),
+        format!("{lowest} m, ISA{nearest_isa:+}"),
         format!("{highest} m, ISA{hottest:+}")
     );
     for c in charts {
@@ -337,7 +350,7 @@ fn table(charts: &[&Chart], spec: &WatSpec) -> String {
                 "{:<16} {:<17} {:>24} {:>28}",
                 c.aircraft_id,
                 criterion.name(),
-                cell(lowest, coolest),
+                cell(lowest, nearest_isa),
                 cell(highest, hottest)
             );
         }

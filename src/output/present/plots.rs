@@ -50,7 +50,6 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Writes a figure of `panels` (in a grid `cols` wide) to `path` as PNG.
 /// An axis label: whole numbers from 100 up (no "1500.0" run into its neighbour), else at most
 /// three decimals, trailing zeros dropped.
 fn tick(v: f64) -> String {
@@ -66,6 +65,7 @@ fn tick(v: f64) -> String {
     }
 }
 
+/// Writes a figure of `panels` (in a grid `cols` wide) to `path` as PNG.
 pub fn figure(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Result<(), String> {
     register_font();
     let cols = cols.max(1).min(panels.len().max(1));
