@@ -57,7 +57,7 @@ fn a_thrust_rating_binds_in_the_hover_at_the_rotors_total_over_g_at_any_elevatio
         let air = settings.for_case(&params).atmosphere;
         assert!(design_incidence(&mut a, &params, air));
         let range = (0.5 * a.mass, 3.0 * a.mass);
-        let e = largest_mass(&a, &params, Landing::Vertical, settings, Criterion::HoverTransition, range, 1.0);
+        let e = largest_mass(&a, &params, Landing::Vertical, settings, Criterion::HoverTransition, range, 1.0, None);
         let m = e.max_mass.expect("a mass flies");
         assert_eq!((e.binding.limit.as_str(), e.binding.segment), ("thrust_limit", Some(SegmentKind::HoverClimb)));
         let hand = (48_000.0 - download(&a, &params, air.density(0.0))) / G;
@@ -103,7 +103,7 @@ fn a_motor_rating_binds_in_the_hover_where_momentum_theory_puts_it_at_each_densi
         }
         let hand = (8.0 * lo - download(&a, &params, rho)) / G;
         let range = (0.5 * a.mass, 3.0 * a.mass);
-        let e = largest_mass(&a, &params, Landing::Vertical, settings, Criterion::HoverTransition, range, 1.0);
+        let e = largest_mass(&a, &params, Landing::Vertical, settings, Criterion::HoverTransition, range, 1.0, None);
         let m = e.max_mass.expect("a mass flies");
         eprintln!("{elevation} m: {m:.1} kg, hand {hand:.1} kg, {:?}", e.binding);
         assert_eq!((e.binding.limit.as_str(), e.binding.segment), ("power_limit", Some(SegmentKind::HoverClimb)));

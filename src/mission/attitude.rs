@@ -169,10 +169,11 @@ pub fn schedule(
                 let c = &trial.control;
                 let mut dense: Vec<bool> = (0..knots)
                     .map(|k| {
-                        let points = &c[k.saturating_sub(1)..=(k + 1).min(knots - 1)];
-                        let (lo, hi) =
-                            points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &p| (l.min(p), h.max(p)));
-                        edge[k.saturating_sub(1)..=(k + 1).min(knots - 1)].contains(&true) || hi - lo > cell * 1.5
+                        let near = k.saturating_sub(1)..=(k + 1).min(knots - 1);
+                        let (lo, hi) = c[near.clone()]
+                            .iter()
+                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &p| (l.min(p), h.max(p)));
+                        edge[near].contains(&true) || hi - lo > cell * 1.5
                     })
                     .collect();
                 let mut broken: Vec<usize> =

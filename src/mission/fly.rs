@@ -291,6 +291,22 @@ impl<'a> Probe<'a> {
         step(self.aircraft, plan, &Attitude::Fixed(pitch), &self.modes, at, atmosphere, t, pitch)
     }
 
+    /// A step's rotor power, W, and flags: infinite where its trim fails (no power worth
+    /// computing).
+    fn priced(&self, atmosphere: Atmosphere, s: &Step) -> (f64, u32) {
+        if s.flags & flag::FAILING != 0 {
+            return (f64::INFINITY, s.flags);
+        }
+        let (power, flags, _) = record(self.aircraft, &self.modes, atmosphere, s, 0.0, None, false);
+        (power, flags)
+    }
+
+    /// A step's `Held`.
+    fn held_of(&self, atmosphere: Atmosphere, s: &Step) -> Held {
+        let (power, flags) = self.priced(atmosphere, s);
+        Held { power, flags, thrust: s.trim.thrust.iter().map(|th| th.magnitude()).collect() }
+    }
+
     /// The rotor power `t` s into `plan` held at `pitch` (with `at`, its allocation), W, and
     /// whether the step breaks a limit; a trim that fails draws no power worth computing (infinite).
     pub fn power(
@@ -301,11 +317,7 @@ impl<'a> Probe<'a> {
         t: f64,
         pitch: f64,
     ) -> (f64, bool) {
-        let s = self.held(plan, at, atmosphere, t, pitch);
-        if s.flags & flag::FAILING != 0 {
-            return (f64::INFINITY, true);
-        }
-        let (power, flags, _) = record(self.aircraft, &self.modes, atmosphere, &s, 0.0, None, false);
+        let (power, flags) = self.priced(atmosphere, &self.held(plan, at, atmosphere, t, pitch));
         (power, flags & flag::FAILING != 0)
     }
 
@@ -320,13 +332,7 @@ impl<'a> Probe<'a> {
         t: f64,
         pitch: f64,
     ) -> Held {
-        let s = self.held(plan, at, atmosphere, t, pitch);
-        let thrust = s.trim.thrust.iter().map(|th| th.magnitude()).collect();
-        if s.flags & flag::FAILING != 0 {
-            return Held { power: f64::INFINITY, flags: s.flags, thrust };
-        }
-        let (power, flags, _) = record(self.aircraft, &self.modes, atmosphere, &s, 0.0, None, false);
-        Held { power, flags, thrust }
+        self.held_of(atmosphere, &self.held(plan, at, atmosphere, t, pitch))
     }
 
     /// The step `t` s into `plan` with the pitch a trim variable (the wing-borne cruise's trim,
@@ -341,12 +347,8 @@ impl<'a> Probe<'a> {
         limit: f64,
     ) -> Option<(f64, Held)> {
         let s = step(self.aircraft, plan, &Attitude::WingBorne, &self.modes, None, atmosphere, t, guess);
-        if s.flags & flag::FAILING != 0 || s.trim.pitch.abs() > limit {
-            return None;
-        }
-        let thrust = s.trim.thrust.iter().map(|th| th.magnitude()).collect();
-        let (power, flags, _) = record(self.aircraft, &self.modes, atmosphere, &s, 0.0, None, false);
-        Some((s.trim.pitch, Held { power, flags, thrust }))
+        (s.flags & flag::FAILING == 0 && s.trim.pitch.abs() <= limit)
+            .then(|| (s.trim.pitch, self.held_of(atmosphere, &s)))
     }
 
     /// Whether the trim `t` s into `plan` held at `pitch` leaves force unbalanced or a rotor past

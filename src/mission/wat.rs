@@ -8,7 +8,7 @@
 use super::evaluate::{evaluate, MissionResult, Settings, Status};
 use super::fly::flag;
 use super::oei::first_unsurvivable;
-use super::plan::MissionParams;
+use super::plan::{MissionParams, ReserveKind};
 use crate::catalog::Aircraft;
 use crate::vocab::{Landing, Mission, SegmentKind};
 use serde::{Deserialize, Serialize};
@@ -92,10 +92,7 @@ pub fn verdict(
     match criterion {
         Criterion::Mission => {
             // An energy rule keeps a share of the charge and flies no reserve mission.
-            let energy_rule = matches!(
-                params.reserve_rule.cruise(params.reserve_range_fraction, params.ground_speed(Mission::Reserve)),
-                super::plan::ReserveCruise::EnergyLeft(_)
-            );
+            let energy_rule = params.reserve_rule.rule == ReserveKind::Energy;
             let flown: &[&MissionResult] = if energy_rule { &[&main] } else { &[&main, &reserve] };
             for m in flown {
                 if let Some(v) = broken_in(m, |_| true) {
@@ -155,23 +152,11 @@ pub struct Edge {
 }
 
 /// The largest mass within `range` (kg) at which `aircraft` flies `criterion`, to `step` kg:
-/// the bisection starts from the aircraft's own mass where that flies.
-pub fn largest_mass(
-    aircraft: &Aircraft,
-    params: &MissionParams,
-    landing: Landing,
-    settings: Settings,
-    criterion: Criterion,
-    range: (f64, f64),
-    step: f64,
-) -> Edge {
-    largest_mass_below(aircraft, params, landing, settings, criterion, range, step, None)
-}
-
-/// `largest_mass`, given what breaks at the range's greatest mass where that is known (a mass
-/// that cannot fly the hover and transitions flies neither the mission nor one rotor out).
+/// the bisection starts from the aircraft's own mass where that flies. `top` is what breaks at
+/// the range's greatest mass where that is known (a mass that cannot fly the hover and
+/// transitions flies neither the mission nor one rotor out); None evaluates it.
 #[allow(clippy::too_many_arguments)]
-pub fn largest_mass_below(
+pub fn largest_mass(
     aircraft: &Aircraft,
     params: &MissionParams,
     landing: Landing,

@@ -8,7 +8,7 @@
 
 use super::{CaseOutcome, Study};
 use crate::mission::plan::{Conditions, MissionParams};
-use crate::mission::wat::{largest_mass_below, Criterion, Edge};
+use crate::mission::wat::{largest_mass, Criterion, Edge};
 use crate::output::present::plots::{figure, Panel, Series};
 use crate::output::write::columns::Columns;
 use crate::physics::atmosphere::Model;
@@ -164,16 +164,7 @@ impl Study for Wat {
                     };
                     let at = MissionParams { conditions, ..params };
                     let edge = |criterion, range, top| {
-                        largest_mass_below(
-                            &aircraft,
-                            &at,
-                            landing,
-                            plan.settings,
-                            criterion,
-                            range,
-                            s.mass_step_kg,
-                            top,
-                        )
+                        largest_mass(&aircraft, &at, landing, plan.settings, criterion, range, s.mass_step_kg, top)
                     };
                     // The hover and transitions first: above their edge neither the mission nor
                     // one rotor out flies, so it bounds their search.
