@@ -31,6 +31,7 @@ RUNS = {
     "feasibility": ["pipelines/feasibility.toml"],
     "oei": ["pipelines/oei.toml"],
     "optimal-transition": ["pipelines/optimal-transition.toml"],
+    "optimal-in-volume": ["pipelines/optimal-in-volume.toml"],
     "tilt-study": ["pipelines/tilt-study.toml"],
     "transition-study": ["pipelines/transition-study.toml"],
     "hot-and-high": ["pipelines/hot-and-high.toml"],

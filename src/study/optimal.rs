@@ -12,12 +12,22 @@
 //! infeasible candidates penalised above every feasible one, never an error. The answer is
 //! flown again and checked; a search that finds nothing feasible keeps Table 5's trajectory and
 //! says so.
+//!
+//! Each candidate is flown under the attitude law its pipeline names: solved, the pitch of the
+//! candidate's chain (hover and transition) is scheduled for it. With `stay_in_volume`, the
+//! take-off (hover climb and transition climb) and the landing (transition descent and hover
+//! descent) must also keep the aircraft's outline inside the vertiport's volume
+//! (`[optimal.vertiport]`, the take-off study's `[vertiport]` fields), and the study searches
+//! without that constraint as well, to say what it costs.
 
+use super::takeoff::VertiportSpec;
 use super::{CaseOutcome, Study};
 use crate::catalog::Aircraft;
 use crate::mission::evaluate::{evaluate, Settings};
 use crate::mission::fly::{flag, fly_segment, Keep, SegmentResult, Stepping};
-use crate::mission::plan::{Coefficients, MissionParams};
+use crate::mission::plan::{Coefficients, MissionParams, SegmentPlan};
+use crate::mission::takeoff::{instants, largest_dimension, outline, placed, Phase};
+use crate::mission::volume::{Outline, Volume};
 use crate::output::write::columns::Columns;
 use crate::physics::G;
 use crate::pipeline::{Case, Plan};
@@ -62,6 +72,13 @@ pub struct OptimalSpec {
     pub max_vertical_speed_mps: f64,
     /// Cost evaluations allowed per transition's search (checked between iterations).
     pub max_evaluations: u64,
+    /// Whether the main mission's take-off and landing must keep the aircraft inside the
+    /// vertiport's volume (`vertiport`). Default false: the volume's clearances are reported
+    /// either way.
+    pub stay_in_volume: bool,
+    /// The vertiport's area and volume (`[optimal.vertiport]`: the take-off study's fields and
+    /// defaults, EASA's reference volume type 1).
+    pub vertiport: VertiportSpec,
 }
 
 impl Default for OptimalSpec {
@@ -73,6 +90,8 @@ impl Default for OptimalSpec {
             max_pitch_deg: 15.0,
             max_vertical_speed_mps: 7.62,
             max_evaluations: 1500,
+            stay_in_volume: false,
+            vertiport: VertiportSpec::default(),
         }
     }
 }
@@ -96,7 +115,7 @@ impl OptimalSpec {
                 format!("must be within [20, 100000], got {}", self.max_evaluations),
             ));
         }
-        Ok(())
+        self.vertiport.check().map_err(|(field, reason)| (format!("vertiport.{field}"), reason))
     }
 }
 
@@ -169,6 +188,14 @@ impl Transition {
         q
     }
 
+    /// The part of the mission near a pad that holds this transition.
+    fn phase(self) -> Phase {
+        match self {
+            Transition::Climb => Phase::TakeOff,
+            Transition::Descent => Phase::Landing,
+        }
+    }
+
     /// The main mission's duration of this transition, s.
     fn duration(self, p: &MissionParams) -> f64 {
         match self {
@@ -193,8 +220,76 @@ fn outside(c: &Coefficients, duration: f64) -> f64 {
     d + (1.0 - c.b).max(0.0) + (c.b - 10.0).max(0.0)
 }
 
-/// One candidate flown: (drawn energy of the transition over the flown missions, J; steps that
-/// break a limit).
+/// A vertiport's volume and the aircraft's outline: what a take-off or a landing must stay inside.
+#[derive(Debug, Clone)]
+pub struct Enclosure {
+    pub volume: Volume,
+    pub outline: Outline,
+}
+
+impl Enclosure {
+    /// `spec`'s volume for `aircraft` (its D: `spec.d_m`, or the aircraft's largest dimension).
+    pub fn of(spec: &VertiportSpec, aircraft: &Aircraft) -> Self {
+        let d = spec.d_m.unwrap_or_else(|| largest_dimension(aircraft));
+        Enclosure { volume: spec.volume(d), outline: outline(aircraft) }
+    }
+
+    /// A phase's segments as flown, in order, against the volume: (instants with a point of the
+    /// outline outside, the least clearance in m; None where the whole path is above the top).
+    pub fn judge(&self, flown: &[SegmentResult], phase: Phase) -> (usize, Option<f64>) {
+        let (mut outside, mut least) = (0, None::<f64>);
+        for points in placed(&self.outline, &instants(flown, phase)) {
+            let worst = points.iter().filter_map(|(_, p)| self.volume.clearance(*p)).reduce(f64::min);
+            if let Some(c) = worst {
+                outside += usize::from(c < 0.0);
+                least = Some(least.map_or(c, |l: f64| l.min(c)));
+            }
+        }
+        (outside, least)
+    }
+}
+
+/// A mission's plans for the vertical landing with the chain that holds `which` as flown: under
+/// a solved attitude, that chain's pitch scheduled (`attitude::schedule`; the other chain is not
+/// flown here).
+fn candidate_plans(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    which: Transition,
+    mission: Mission,
+    settings: Settings,
+) -> Vec<SegmentPlan> {
+    use crate::mission::pitch::Law;
+    let mut plans = params.plan(mission, Landing::Vertical);
+    if params.attitude.law == Law::Solved {
+        if let Some(c) = plans.iter().position(|p| p.kind == SegmentKind::Cruise) {
+            let chain = match which {
+                Transition::Climb => &mut plans[..=c],
+                Transition::Descent => &mut plans[c..],
+            };
+            crate::mission::attitude::schedule(aircraft, &params.attitude, params.dt_s, chain, |kind| {
+                params.air_for(settings.atmosphere, mission, kind)
+            });
+        }
+    }
+    plans
+}
+
+/// One candidate flown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flown {
+    /// Drawn energy of the transition over the flown missions, J.
+    pub energy: f64,
+    /// Steps that break a limit, and instants of the main mission's phase outside the volume
+    /// where it must stay inside.
+    pub broken: usize,
+    /// The main mission's phase against the volume: its least clearance, m (None: not judged, or
+    /// above the top throughout).
+    pub clearance: Option<f64>,
+}
+
+/// One candidate flown over `missions`, its main mission's phase judged against `enclosure`
+/// where given; `confine`: instants outside it count as broken.
 pub fn fly_candidate(
     aircraft: &Aircraft,
     params: &MissionParams,
@@ -202,14 +297,19 @@ pub fn fly_candidate(
     missions: &[Mission],
     settings: Settings,
     limits: &Limits,
-) -> (f64, usize) {
+    enclosure: Option<(&Enclosure, bool)>,
+) -> Flown {
     let eta = settings.basis.efficiency(aircraft);
-    let (mut energy, mut broken) = (0.0, 0);
+    let mut out = Flown { energy: 0.0, broken: 0, clearance: None };
     for &m in missions {
-        let plan = params.plan(m, Landing::Vertical);
-        let Some(seg) = plan.iter().find(|s| s.kind == which.kind()) else { continue };
-        let r = fly_segment(aircraft, seg, settings.atmosphere, Stepping::Fixed(params.dt_s), Keep::Everything);
-        energy += r.energy / eta;
+        let plans = candidate_plans(aircraft, params, which, m, settings);
+        let fly = |p: &SegmentPlan| {
+            let air = params.air_for(settings.atmosphere, m, p.kind);
+            fly_segment(aircraft, p, air, Stepping::Fixed(params.dt_s), Keep::Everything)
+        };
+        let Some(seg) = plans.iter().find(|s| s.kind == which.kind()) else { continue };
+        let r = fly(seg);
+        out.energy += r.energy / eta;
         // Comfort binds the main mission; the reserve (an emergency) need only trim within its
         // rotors' limits: its transitions are Table 1's shorter ones on the same coefficients,
         // and Table 5's own pass 0.5 g there.
@@ -219,9 +319,23 @@ pub fn fly_candidate(
                 Limits { ax: f64::INFINITY, az: f64::INFINITY, pitch: f64::INFINITY, vz: f64::INFINITY }
             }
         };
-        broken += lim.broken(&r);
+        out.broken += lim.broken(&r);
+        if let (Some((enclosure, confine)), Mission::Main) = (enclosure, m) {
+            // The phase in order: the hover climb before the climb, the hover descent after the descent.
+            let phase = which.phase();
+            let hover = plans.iter().find(|p| phase.has(p.kind) && p.kind != which.kind()).map(fly);
+            let flown: Vec<SegmentResult> = match which {
+                Transition::Climb => hover.into_iter().chain([r]).collect(),
+                Transition::Descent => std::iter::once(r).chain(hover).collect(),
+            };
+            let (outside, clearance) = enclosure.judge(&flown, phase);
+            out.clearance = clearance;
+            if confine {
+                out.broken += outside;
+            }
+        }
     }
-    (energy, broken)
+    out
 }
 
 /// Nelder-Mead from `x0` with initial steps `steps`, restarted from its best point with the
@@ -300,9 +414,15 @@ pub struct Found {
     /// Whether `best` keeps every limit (false only when no candidate did: then it is Table 5's).
     pub feasible: bool,
     pub evaluations: u64,
+    /// The main mission's phase (the take-off or the landing) against the vertiport's volume:
+    /// Table 5's and `best`'s least clearance, m (None: above the volume's top throughout).
+    pub paper_clearance: Option<f64>,
+    pub clearance: Option<f64>,
+    /// Whether the volume bound the search.
+    pub in_volume: bool,
 }
 
-/// Searches one transition.
+/// Searches one transition: within the vertiport's volume where `spec.stay_in_volume`.
 pub fn search(
     aircraft: &Aircraft,
     params: &MissionParams,
@@ -312,13 +432,18 @@ pub fn search(
     spec: &OptimalSpec,
 ) -> Found {
     let limits = Limits::of(spec);
+    let enclosure = Enclosure::of(&spec.vertiport, aircraft);
+    let confine = spec.stay_in_volume;
+    let bound = confine.then_some((&enclosure, true));
     let missions: &[Mission] = match objective {
         Objective::Energy => &[Mission::Main],
         Objective::Range => &[Mission::Main, Mission::Reserve],
     };
     let paper = which.get(params);
     let duration = which.duration(params);
-    let (paper_energy, paper_broken) = fly_candidate(aircraft, params, which, missions, settings, &limits);
+    let judged = Some((&enclosure, confine));
+    let paper_flown = fly_candidate(aircraft, params, which, missions, settings, &limits, judged);
+    let (paper_energy, paper_broken) = (paper_flown.energy, paper_flown.broken);
     let scale = paper_energy.abs().max(1.0);
     let coefficients = |x: &[f64]| Coefficients { a_altitude_s: x[0], a_speed_s: x[1], b: x[2] };
     // Feasible candidates cost their energy; any infeasible one costs more than ten times the
@@ -329,11 +454,11 @@ pub fn search(
         if d > 0.0 {
             return scale * (100.0 + 100.0 * d);
         }
-        let (e, broken) = fly_candidate(aircraft, &which.with(params, c), which, missions, settings, &limits);
-        if broken > 0 {
-            scale * (10.0 + broken as f64 / 100.0) + e.abs()
+        let f = fly_candidate(aircraft, &which.with(params, c), which, missions, settings, &limits, bound);
+        if f.broken > 0 {
+            scale * (10.0 + f.broken as f64 / 100.0) + f.energy.abs()
         } else {
-            e
+            f.energy
         }
     };
     let x0 = [paper.a_altitude_s, paper.a_speed_s, paper.b];
@@ -341,11 +466,59 @@ pub fn search(
     let (x, _, evaluations) = minimize(cost, &x0, &steps, spec.max_evaluations);
     let best = coefficients(&x);
     // The answer flown again: it must keep every limit, or Table 5's stands.
-    let (energy, broken) = fly_candidate(aircraft, &which.with(params, best), which, missions, settings, &limits);
+    let f = fly_candidate(aircraft, &which.with(params, best), which, missions, settings, &limits, judged);
     let paper_feasible = paper_broken == 0;
-    let kept = broken == 0 && outside(&best, duration) == 0.0 && (energy <= paper_energy || !paper_feasible);
-    let (best, energy, feasible) = if kept { (best, energy, true) } else { (paper, paper_energy, paper_feasible) };
-    Found { which, paper, paper_energy, paper_feasible, best, energy, feasible, evaluations }
+    let kept = f.broken == 0 && outside(&best, duration) == 0.0 && (f.energy <= paper_energy || !paper_feasible);
+    let (best, energy, feasible, clearance) = if kept {
+        (best, f.energy, true, f.clearance)
+    } else {
+        (paper, paper_energy, paper_feasible, paper_flown.clearance)
+    };
+    Found {
+        which,
+        paper,
+        paper_energy,
+        paper_feasible,
+        best,
+        energy,
+        feasible,
+        evaluations,
+        paper_clearance: paper_flown.clearance,
+        clearance,
+        in_volume: confine,
+    }
+}
+
+/// Searches one transition without the volume and, where `spec.stay_in_volume` and that answer
+/// leaves it, within it: (the answer, and with `stay_in_volume` the least energy without the
+/// volume, J: the free search's, or the answer within it where that is less, a local minimum
+/// not being the least). A free answer that stays inside is the answer within.
+pub fn within_volume(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    which: Transition,
+    settings: Settings,
+    spec: &OptimalSpec,
+) -> (Found, Option<f64>) {
+    let free = search(
+        aircraft,
+        params,
+        which,
+        spec.objective,
+        settings,
+        &OptimalSpec { stay_in_volume: false, ..spec.clone() },
+    );
+    if !spec.stay_in_volume {
+        return (free, None);
+    }
+    let inside = |c: Option<f64>| c.is_none_or(|c| c >= 0.0);
+    let within = if free.feasible && inside(free.clearance) {
+        Found { in_volume: true, paper_feasible: free.paper_feasible && inside(free.paper_clearance), ..free.clone() }
+    } else {
+        search(aircraft, params, which, spec.objective, settings, spec)
+    };
+    let least = if within.feasible { free.energy.min(within.energy) } else { free.energy };
+    (within, Some(least))
 }
 
 /// One case's optimum (the objective is the plan's `[optimal]`).
@@ -363,6 +536,10 @@ pub struct OptimumFlown {
     pub range: Option<f64>,
     /// Transition traces for the figures: (paper, optimal) per transition.
     pub traces: Vec<(Transition, Samples, Samples)>,
+    /// With `stay_in_volume`: the least energy of each transition without the volume (climb,
+    /// descent), J: the search's without it, or the answer within it where that is less (a
+    /// local minimum is not the least).
+    pub free_energy: Option<(f64, f64)>,
 }
 
 /// A transition's steps: (t s, altitude m, horizontal speed m/s, drawn power W).
@@ -370,9 +547,10 @@ pub type Samples = Vec<[f64; 4]>;
 
 fn trace(aircraft: &Aircraft, params: &MissionParams, which: Transition, settings: Settings) -> Samples {
     let eta = settings.basis.efficiency(aircraft);
-    let plan = params.plan(Mission::Main, Landing::Vertical);
+    let plan = candidate_plans(aircraft, params, which, Mission::Main, settings);
     let Some(seg) = plan.iter().find(|s| s.kind == which.kind()) else { return Vec::new() };
-    let r = fly_segment(aircraft, seg, settings.atmosphere, Stepping::Fixed(params.dt_s), Keep::Everything);
+    let air = params.air_for(settings.atmosphere, Mission::Main, seg.kind);
+    let r = fly_segment(aircraft, seg, air, Stepping::Fixed(params.dt_s), Keep::Everything);
     let t = &r.trace;
     (0..t.len()).map(|i| [t.t[i], t.h[i], t.vx[i], t.power[i] / eta]).collect()
 }
@@ -419,10 +597,10 @@ impl Study for Optimal {
         let spec = &self.spec;
         let result = super::resolved(plan, case).map(|(aircraft, params)| {
             let settings = Settings { keep_traces: false, ..plan.settings }.for_case(&params);
-            let (climb, descent) = rayon::join(
-                || search(&aircraft, &params, Transition::Climb, spec.objective, settings, spec),
-                || search(&aircraft, &params, Transition::Descent, spec.objective, settings, spec),
-            );
+            let transition = |which| within_volume(&aircraft, &params, which, settings, spec);
+            let ((climb, free_climb), (descent, free_descent)) =
+                rayon::join(|| transition(Transition::Climb), || transition(Transition::Descent));
+            let free_energy = free_climb.zip(free_descent);
             let best = Transition::Descent.with(&Transition::Climb.with(&params, climb.best), descent.best);
             let (paper_main, _) = evaluate(&aircraft, &params, Landing::Vertical, settings);
             let (main, _) = evaluate(&aircraft, &best, Landing::Vertical, settings);
@@ -438,6 +616,7 @@ impl Study for Optimal {
                 paper_range: paper_main.range_with_reserve,
                 range: main.range_with_reserve,
                 traces,
+                free_energy,
             }
         });
         Optimum::of(plan, case, result)
@@ -463,10 +642,16 @@ impl Study for Optimal {
         let mut c = Columns::new();
         c.text("case", rows.iter().map(|r| Some(r.0.case_id.as_str())))
             .uint("case_index", rows.iter().map(|r| Some(r.0.case_index as u32)))
-            .text("objective", rows.iter().map(|_| Some(objective_name(self.spec.objective))));
-        for (name, get) in [
-            ("climb", (|f: &OptimumFlown| &f.climb) as fn(&OptimumFlown) -> &Found),
-            ("descent", |f: &OptimumFlown| &f.descent),
+            .text("objective", rows.iter().map(|_| Some(objective_name(self.spec.objective))))
+            .boolean("stay_in_volume", rows.iter().map(|_| Some(self.spec.stay_in_volume)));
+        type Free = fn(&OptimumFlown) -> Option<f64>;
+        for (name, get, free) in [
+            (
+                "climb",
+                (|f: &OptimumFlown| &f.climb) as fn(&OptimumFlown) -> &Found,
+                (|f: &OptimumFlown| f.free_energy.map(|e| e.0)) as Free,
+            ),
+            ("descent", |f: &OptimumFlown| &f.descent, |f: &OptimumFlown| f.free_energy.map(|e| e.1)),
         ] {
             let col = |suffix: &str| format!("{name}_{suffix}");
             c.float(&col("a_altitude_s"), "s", rows.iter().map(|r| Some(get(r.1).best.a_altitude_s)))
@@ -476,7 +661,15 @@ impl Study for Optimal {
                 .float(&col("paper_energy_kwh"), "kWh", rows.iter().map(|r| Some(get(r.1).paper_energy / 3.6e6)))
                 .boolean(&col("feasible"), rows.iter().map(|r| Some(get(r.1).feasible)))
                 .boolean(&col("paper_feasible"), rows.iter().map(|r| Some(get(r.1).paper_feasible)))
-                .uint(&col("evaluations"), rows.iter().map(|r| Some(get(r.1).evaluations as u32)));
+                .uint(&col("evaluations"), rows.iter().map(|r| Some(get(r.1).evaluations as u32)))
+                .float(&col("least_clearance_m"), "m", rows.iter().map(|r| get(r.1).clearance))
+                .float(&col("paper_least_clearance_m"), "m", rows.iter().map(|r| get(r.1).paper_clearance))
+                .float(&col("free_energy_kwh"), "kWh", rows.iter().map(|r| free(r.1).map(|e| e / 3.6e6)))
+                .float(
+                    &col("volume_cost_kwh"),
+                    "kWh",
+                    rows.iter().map(|r| free(r.1).map(|e| (get(r.1).energy - e) / 3.6e6)),
+                );
         }
         c.float("noncruise_energy_kwh", "kWh", rows.iter().map(|r| Some(r.1.noncruise / 3.6e6)))
             .float("paper_noncruise_energy_kwh", "kWh", rows.iter().map(|r| Some(r.1.paper_noncruise / 3.6e6)))
@@ -487,6 +680,14 @@ impl Study for Optimal {
                 "range_gain_km",
                 "km",
                 rows.iter().map(|r| r.1.range.zip(r.1.paper_range).map(|(a, b)| (a - b) / 1e3)),
+            )
+            .float(
+                "volume_cost_kwh",
+                "kWh",
+                rows.iter().map(|r| {
+                    let f = r.1;
+                    f.free_energy.map(|(c, d)| (f.climb.energy - c + f.descent.energy - d) / 3.6e6)
+                }),
             );
         vec![("optimal", c)]
     }
@@ -575,17 +776,36 @@ pub fn consolidate(dir: &Path) -> Result<String, String> {
     let (aircraft, case, objective) = (text("aircraft")?, text("case")?, text("objective")?);
     let (paper, best, saving) = (num("paper_noncruise_energy_kwh")?, num("noncruise_energy_kwh")?, num("saving_kwh")?);
     let (r0, r1) = (num("paper_range_with_reserve_km")?, num("range_with_reserve_km")?);
+    let (up, down, cost) =
+        (num("climb_least_clearance_m")?, num("descent_least_clearance_m")?, num("volume_cost_kwh")?);
+    let dash = |v: f64, width: usize, digits: usize| {
+        if v.is_nan() {
+            format!("{:>width$}", "-")
+        } else {
+            format!("{v:>width$.digits$}")
+        }
+    };
     let mut s = String::new();
     let _ = writeln!(s, "optimal transition (climb and vertical-landing descent) against Table 5's, main mission");
     let _ = writeln!(
         s,
-        "{:<22} {:<13} {:<9} {:>15} {:>15} {:>10} {:>14} {:>14}",
-        "aircraft", "case", "objective", "noncruise_kWh", "optimal_kWh", "saving_%", "range_km", "optimal_km"
+        "{:<22} {:<13} {:<9} {:>15} {:>15} {:>10} {:>14} {:>14} {:>16} {:>18} {:>16}",
+        "aircraft",
+        "case",
+        "objective",
+        "noncruise_kWh",
+        "optimal_kWh",
+        "saving_%",
+        "range_km",
+        "optimal_km",
+        "take_off_clear_m",
+        "landing_clear_m",
+        "volume_cost_kWh"
     );
     for i in 0..df.height() {
         let _ = writeln!(
             s,
-            "{:<22} {:<13} {:<9} {:>15.2} {:>15.2} {:>10.1} {:>14.1} {:>14.1}",
+            "{:<22} {:<13} {:<9} {:>15.2} {:>15.2} {:>10.1} {:>14.1} {:>14.1} {} {} {}",
             aircraft[i],
             case[i],
             objective[i],
@@ -593,7 +813,10 @@ pub fn consolidate(dir: &Path) -> Result<String, String> {
             best[i],
             100.0 * saving[i] / paper[i],
             r0[i],
-            r1[i]
+            r1[i],
+            dash(up[i], 16, 1),
+            dash(down[i], 18, 1),
+            dash(cost[i], 16, 2)
         );
     }
     Ok(s)

@@ -111,7 +111,7 @@ impl VertiportSpec {
     }
 
     /// Refuses a figure that makes no volume: (field, reason).
-    fn check(&self) -> Result<(), (String, String)> {
+    pub fn check(&self) -> Result<(), (String, String)> {
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
