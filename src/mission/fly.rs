@@ -233,12 +233,16 @@ fn step(
         &Attitude::Scheduled { ref schedule, offset } => {
             let p = schedule.at(offset + t).pitch;
             let wing = aircraft.wing.state_in(&flow, p, rho);
-            (aircraft.layout.trim(modes, p, need(&wing)), wing)
+            let trim = match allocator {
+                Some(a) => a.trim_at(p, need(&wing)),
+                None => aircraft.layout.trim(modes, p, need(&wing)),
+            };
+            (trim, wing)
         }
         &Attitude::Fixed(p) => {
             let wing = aircraft.wing.state_in(&flow, p, rho);
             let trim = match allocator {
-                Some(a) => a.trim(need(&wing)),
+                Some(a) => a.trim_at(p, need(&wing)),
                 None => aircraft.layout.trim(modes, p, need(&wing)),
             };
             (trim, wing)
@@ -275,11 +279,14 @@ fn step(
 pub struct Probe<'a> {
     aircraft: &'a Aircraft,
     modes: Vec<Mode>,
+    /// The allocation factored at level, which serves any pitch (`Allocator::trim_at`).
+    level: Allocator<'a>,
 }
 
 impl<'a> Probe<'a> {
     pub fn new(aircraft: &'a Aircraft) -> Self {
-        Probe { aircraft, modes: modes(aircraft, &Attitude::Fixed(0.0)) }
+        let modes = modes(aircraft, &Attitude::Fixed(0.0));
+        Probe { aircraft, level: aircraft.layout.allocator(&modes, 0.0), modes }
     }
 
     /// The allocation at `pitch`, factored.
@@ -288,7 +295,8 @@ impl<'a> Probe<'a> {
     }
 
     fn held(&self, plan: &SegmentPlan, at: Option<&Allocator>, atmosphere: Atmosphere, t: f64, pitch: f64) -> Step {
-        step(self.aircraft, plan, &Attitude::Fixed(pitch), &self.modes, at, atmosphere, t, pitch)
+        let at = at.unwrap_or(&self.level);
+        step(self.aircraft, plan, &Attitude::Fixed(pitch), &self.modes, Some(at), atmosphere, t, pitch)
     }
 
     /// A step's rotor power, W, and flags: infinite where its trim fails (no power worth
@@ -587,10 +595,13 @@ pub fn fly_segment(
     if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
         return steady(aircraft, plan, &modes, atmosphere);
     }
-    // At a fixed attitude the allocation matrix is the same every step: factor it once.
+    // At a fixed attitude the allocation matrix is the same every step: factor it once. Under a
+    // schedule every group is free at every step: one factored at level serves every pitch
+    // (`Allocator::trim_at`).
     let allocator = match plan.attitude {
         Attitude::Fixed(p) => Some(aircraft.layout.allocator(&modes, p)),
-        Attitude::WingBorne | Attitude::FlightPath { .. } | Attitude::Scheduled { .. } => None,
+        Attitude::Scheduled { .. } => Some(aircraft.layout.allocator(&modes, 0.0)),
+        Attitude::WingBorne | Attitude::FlightPath { .. } => None,
     };
     let flight = Flight { aircraft, plan, modes: &modes, allocator: allocator.as_ref(), atmosphere };
     match stepping {

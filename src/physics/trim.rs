@@ -311,6 +311,28 @@ impl Allocator<'_> {
         }
         layout.trim_with(self.n, self.cols, self.pitch, required)
     }
+
+    /// Allocates `required` at any attitude `pitch`: the force rows there are those at the
+    /// factored pitch turned by the difference (the moment row and the weights do not change), so
+    /// the factored minimum-norm solve serves with the force turned back, and its thrusts and
+    /// residual turned forward. Exactly `trim` at the factored pitch.
+    pub fn trim_at(&self, pitch: f64, required: [f64; 3]) -> Trim {
+        let turn = pitch - self.pitch;
+        if turn == 0.0 {
+            return self.trim(required);
+        }
+        let (s, c) = turn.sin_cos();
+        let mut t = self.trim([required[0] * c + required[1] * s, -required[0] * s + required[1] * c, required[2]]);
+        let [rx, rz, m] = t.residual;
+        t.residual = [rx * c - rz * s, rx * s + rz * c, m];
+        let (s, c) = pitch.sin_cos();
+        for th in &mut t.thrust {
+            th.x = th.body_x * c - th.body_z * s;
+            th.z = th.body_x * s + th.body_z * c;
+        }
+        t.pitch = pitch;
+        t
+    }
 }
 
 /// Bisection of a bracketed sign change between `a` (value `fa`) and `b`.
@@ -400,6 +422,42 @@ mod tests {
             balanced(&l, &t, f);
             assert!(t.clamped.is_empty());
         }
+    }
+
+    #[test]
+    fn one_factored_allocation_serves_every_pitch() {
+        // A lift+cruise layout with more unknowns than equations (min-norm) and, at the last
+        // force, a lift rotor that would pull down (clamped and re-solved): the allocation turned
+        // from level gives the allocation factored at the pitch itself, to rounding.
+        let l = Layout::new(vec![
+            GroupGeometry { role: Role::Lift, x: 2.0, z: 0.3, disk_area: 12.0 },
+            GroupGeometry { role: Role::Lift, x: -2.5, z: 0.3, disk_area: 12.0 },
+            GroupGeometry { role: Role::Pusher, x: -5.0, z: 0.5, disk_area: 3.0 },
+            GroupGeometry { role: Role::Tilt, x: 4.0, z: 0.0, disk_area: 6.0 },
+        ]);
+        let modes = [Mode::Free; 4];
+        let level = l.allocator(&modes, 0.0);
+        let mut clamped = 0;
+        for f in [[1500.0, 26_000.0, 800.0], [-900.0, 18_000.0, -4000.0], [0.0, 25_000.0, 90_000.0]] {
+            for pitch in [-0.2, -0.03, 0.11, 0.25] {
+                let (turned, own) = (level.trim_at(pitch, f), l.trim(&modes, pitch, f));
+                assert_eq!((turned.pitch, &turned.clamped), (own.pitch, &own.clamped));
+                for (a, b) in turned.thrust.iter().zip(&own.thrust) {
+                    for (x, y) in [(a.body_x, b.body_x), (a.body_z, b.body_z), (a.x, b.x), (a.z, b.z)] {
+                        assert!((x - y).abs() <= 1e-9 * 26_000.0, "{f:?} at {pitch}: {a:?} against {b:?}");
+                    }
+                }
+                for (x, y) in turned.residual.iter().zip(&own.residual) {
+                    assert!((x - y).abs() <= 1e-9 * 90_000.0, "{:?} against {:?}", turned.residual, own.residual);
+                }
+                balanced(&l, &turned, f);
+                clamped += own.clamped.len();
+            }
+        }
+        assert!(clamped > 0, "the clamped path is exercised");
+        // At the factored pitch itself, exactly its own trim.
+        let at = l.allocator(&modes, 0.1);
+        assert_eq!(at.trim_at(0.1, [1500.0, 26_000.0, 800.0]).thrust, at.trim([1500.0, 26_000.0, 800.0]).thrust);
     }
 
     #[test]
