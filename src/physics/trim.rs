@@ -294,6 +294,11 @@ impl Allocator<'_> {
     /// Allocates `required` = (F_x, F_z, M): the factored solve when no lift rotor would pull
     /// down, otherwise the general clamp-and-re-solve.
     pub fn trim(&self, required: [f64; 3]) -> Trim {
+        self.solve(required, self.pitch)
+    }
+
+    /// `trim` of `required` in the factored axes, its thrusts given in inertial axes at `pitch`.
+    fn solve(&self, required: [f64; 3], pitch: f64) -> Trim {
         let layout = self.layout;
         if let Some(ch) = &self.cholesky {
             let f = Vector3::new(required[0], required[1], required[2] / layout.arm);
@@ -306,31 +311,26 @@ impl Allocator<'_> {
                 ok &= !(c.nonnegative && u[j] < -1e-12 * scale);
             }
             if ok {
-                return layout.assemble(&self.cols[..self.n], &u, self.pitch, &f, Vec::new());
+                return layout.assemble(&self.cols[..self.n], &u, pitch, &f, Vec::new());
             }
         }
-        layout.trim_with(self.n, self.cols, self.pitch, required)
+        layout.trim_with(self.n, self.cols, pitch, required)
     }
 
     /// Allocates `required` at any attitude `pitch`: the force rows there are those at the
     /// factored pitch turned by the difference (the moment row and the weights do not change), so
-    /// the factored minimum-norm solve serves with the force turned back, and its thrusts and
-    /// residual turned forward. Exactly `trim` at the factored pitch.
+    /// the factored minimum-norm solve serves with the force turned back, and its residual turned
+    /// forward. Exactly `trim` at the factored pitch.
     pub fn trim_at(&self, pitch: f64, required: [f64; 3]) -> Trim {
         let turn = pitch - self.pitch;
         if turn == 0.0 {
             return self.trim(required);
         }
         let (s, c) = turn.sin_cos();
-        let mut t = self.trim([required[0] * c + required[1] * s, -required[0] * s + required[1] * c, required[2]]);
+        let turned = [required[0] * c + required[1] * s, -required[0] * s + required[1] * c, required[2]];
+        let mut t = self.solve(turned, pitch);
         let [rx, rz, m] = t.residual;
         t.residual = [rx * c - rz * s, rx * s + rz * c, m];
-        let (s, c) = pitch.sin_cos();
-        for th in &mut t.thrust {
-            th.x = th.body_x * c - th.body_z * s;
-            th.z = th.body_x * s + th.body_z * c;
-        }
-        t.pitch = pitch;
         t
     }
 }
