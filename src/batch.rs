@@ -52,6 +52,20 @@ pub struct Report {
 pub const FAILURES_SHOWN: usize = 20;
 
 /// Runs a plan (or a shard of it) into `opts.out`, with the study it chose.
+/// `cases` in `seconds` as a rate for people: whole cases per second from 10 up, two significant
+/// figures below (a slow study's 0.24 cases/s is not "0").
+pub fn rate(cases: usize, seconds: f64) -> String {
+    let r = cases as f64 / seconds.max(1e-9);
+    let digits = if r >= 10.0 {
+        0
+    } else if r >= 1.0 {
+        1
+    } else {
+        2
+    };
+    format!("{r:.digits$} cases/s")
+}
+
 pub fn run(plan: &Plan, study: &Choice, opts: &Options) -> Result<Report, String> {
     struct Runner<'a> {
         plan: &'a Plan,
@@ -312,9 +326,14 @@ impl Progress {
             && (self.verbose || self.last.elapsed() >= Duration::from_secs(2) || self.done == self.total)
         {
             let t = self.started.elapsed().as_secs_f64();
-            let rate = self.done as f64 / t.max(1e-9);
-            let eta = (self.total - self.done) as f64 / rate.max(1e-9);
-            eprintln!("evtol: {}/{} cases, {rate:.0} cases/s, ETA {eta:.0} s, {failed} failed", self.done, self.total);
+            let per = self.done as f64 / t.max(1e-9);
+            let eta = (self.total - self.done) as f64 / per.max(1e-9);
+            eprintln!(
+                "evtol: {}/{} cases, {}, ETA {eta:.0} s, {failed} failed",
+                self.done,
+                self.total,
+                rate(self.done, t)
+            );
             self.last = Instant::now();
         }
     }
@@ -406,4 +425,15 @@ pub fn aggregate_dir(dir: &Path) -> Result<String, String> {
     }
     let manifests = crate::output::write::manifest::read_complete(dir)?;
     crate::study::consolidate(dir, &manifests[0].study)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_slow_study_reads_as_a_fraction_of_a_case_per_second_not_zero() {
+        // 4 cases in 16.67 s is 0.24 cases/s; 6 in 1 s keeps a decimal; 1,200 in 0.3 s is whole.
+        assert_eq!(super::rate(4, 16.67), "0.24 cases/s");
+        assert_eq!(super::rate(6, 1.0), "6.0 cases/s");
+        assert_eq!(super::rate(1200, 0.3), "4000 cases/s");
+    }
 }

@@ -289,10 +289,10 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
                         p.display()
                     );
                 }
-                let rate = report.cases as f64 / report.elapsed.as_secs_f64().max(1e-9);
+                let rate = batch::rate(report.cases, report.elapsed.as_secs_f64());
                 let shard = shard.map_or(String::new(), |(k, n)| format!(" (shard {k}/{n})"));
                 println!(
-                    "wrote {}{shard}: {} cases, {} failed, {:.2} s, {rate:.0} cases/s",
+                    "wrote {}{shard}: {} cases, {} failed, {:.2} s, {rate}",
                     out.display(),
                     report.cases,
                     report.failed,

@@ -778,45 +778,30 @@ pub fn consolidate(dir: &Path) -> Result<String, String> {
     let (r0, r1) = (num("paper_range_with_reserve_km")?, num("range_with_reserve_km")?);
     let (up, down, cost) =
         (num("climb_least_clearance_m")?, num("descent_least_clearance_m")?, num("volume_cost_kwh")?);
-    let dash = |v: f64, width: usize, digits: usize| {
-        if v.is_nan() {
-            format!("{:>width$}", "-")
-        } else {
-            format!("{v:>width$.digits$}")
-        }
-    };
     let mut s = String::new();
     let _ = writeln!(s, "optimal transition (climb and vertical-landing descent) against Table 5's, main mission");
+    let _ = writeln!(s, "(non-cruise energy and range with reserve: Table 5's -> optimal; the optimal take-off's and");
+    let _ =
+        writeln!(s, " landing's clearance from the vertiport's volume, negative outside; what staying inside costs)");
+    let w = aircraft.iter().map(|a| a.len()).max().unwrap_or(0).max("aircraft".len());
     let _ = writeln!(
         s,
-        "{:<22} {:<13} {:<9} {:>15} {:>15} {:>10} {:>14} {:>14} {:>16} {:>18} {:>16}",
-        "aircraft",
-        "case",
-        "objective",
-        "noncruise_kWh",
-        "optimal_kWh",
-        "saving_%",
-        "range_km",
-        "optimal_km",
-        "take_off_clear_m",
-        "landing_clear_m",
-        "volume_cost_kWh"
+        "{:<w$}  {:<12}  {:<9}  {:>16}  {:>6}  {:>14}  {:>17}  {:>10}",
+        "aircraft", "case", "objective", "non-cruise, kWh", "saved", "range, km", "clearance, m", "volume"
     );
+    let dash = |v: f64, digits: usize| if v.is_nan() { "-".to_string() } else { format!("{v:.digits$}") };
     for i in 0..df.height() {
+        let energy = format!("{:.2} -> {:.2}", paper[i], best[i]);
+        let range = if r0[i].is_nan() { "-".to_string() } else { format!("{:.1} -> {:.1}", r0[i], r1[i]) };
+        let clear = format!("{} / {}", dash(up[i], 1), dash(down[i], 1));
+        let cost = if cost[i].is_nan() { "-".to_string() } else { format!("{:.2} kWh", cost[i]) };
         let _ = writeln!(
             s,
-            "{:<22} {:<13} {:<9} {:>15.2} {:>15.2} {:>10.1} {:>14.1} {:>14.1} {} {} {}",
+            "{:<w$}  {:<12}  {:<9}  {energy:>16}  {:>5.1}%  {range:>14}  {clear:>17}  {cost:>10}",
             aircraft[i],
             case[i],
             objective[i],
-            paper[i],
-            best[i],
             100.0 * saving[i] / paper[i],
-            r0[i],
-            r1[i],
-            dash(up[i], 16, 1),
-            dash(down[i], 18, 1),
-            dash(cost[i], 16, 2)
         );
     }
     Ok(s)
