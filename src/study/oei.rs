@@ -117,7 +117,7 @@ pub fn consolidate(dir: &Path) -> Result<String, String> {
     );
     let _ = writeln!(
         s,
-        "{:<22} {:<13} {:<13} {:<6}  cannot be flown after a failure in",
+        "{:<22} {:<13} {:<13} {:<6}  the group failed: the phases it cannot fly",
         "aircraft", "case", "landing", "oei_ok"
     );
     let mut keys: Vec<(String, String, String)> = Vec::new();
@@ -137,14 +137,22 @@ pub fn consolidate(dir: &Path) -> Result<String, String> {
     let mut verdicts = Vec::new();
     for (a, c, l) in &keys {
         let mut v = Verdict { ok: true, segments: Vec::new(), groups: Vec::new(), increase: f64::NEG_INFINITY };
-        let mut bad: Vec<String> = Vec::new();
+        // Per failed group, the phases it cannot fly, in the mission's order.
+        let mut bad: Vec<(String, Vec<String>)> = Vec::new();
+        let mut phases: Vec<&String> = Vec::new();
         for i in (0..df.height()).filter(|&i| &aircraft[i] == a && &case[i] == c && &landing[i] == l) {
             v.increase = v.increase.max(increase[i]);
+            if !phases.contains(&&segment[i]) {
+                phases.push(&segment[i]);
+            }
             if ok[i] {
                 continue;
             }
             v.ok = false;
-            bad.push(format!("{} ({})", segment[i], group[i]));
+            match bad.iter_mut().find(|(g, _)| *g == group[i]) {
+                Some((_, list)) => list.push(segment[i].clone()),
+                None => bad.push((group[i].clone(), vec![segment[i].clone()])),
+            }
             for (list, x) in [(&mut v.segments, &segment[i]), (&mut v.groups, &group[i])] {
                 if !list.contains(x) {
                     list.push(x.clone());
@@ -152,7 +160,24 @@ pub fn consolidate(dir: &Path) -> Result<String, String> {
             }
         }
         let verdict = if bad.is_empty() { "yes" } else { "no" };
-        let _ = writeln!(s, "{a:<22} {c:<13} {l:<13} {verdict:<6}  {}", bad.join(", "));
+        let lines: Vec<String> = bad
+            .iter()
+            .map(|(g, list)| {
+                let cruise = list.iter().any(|p| p == "cruise");
+                let which = if list.len() == phases.len() {
+                    "every phase".to_string()
+                } else if !cruise && list.len() + 1 == phases.len() && phases.iter().any(|p| *p == "cruise") {
+                    "every phase but the cruise".to_string()
+                } else {
+                    list.join(", ")
+                };
+                format!("{g}: {which}")
+            })
+            .collect();
+        let _ = writeln!(s, "{a:<22} {c:<13} {l:<13} {verdict:<6}  {}", lines.first().map_or("", |x| x.as_str()));
+        for more in lines.iter().skip(1) {
+            let _ = writeln!(s, "{:<59}{more}", "");
+        }
         verdicts.push(v);
     }
     let mut f = Columns::new();

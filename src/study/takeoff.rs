@@ -349,12 +349,21 @@ fn table(kept: &[Volumes]) -> String {
         writeln!(s, "take-off and landing paths against the vertiport's volume (x along the track, h above the pad)");
     let _ = writeln!(
         s,
-        "{:<22} {:<13} {:<13} {:<9} {:>6} {:>7}  {:<52} {:>9}",
-        "aircraft", "case", "landing", "phase", "inside", "D, m", "least clearance, m (where)", "least D, m"
+        "{:<22} {:<13} {:<23} {:>6} {:>6} {:>10}  least clearance, m (where)",
+        "aircraft", "case", "path", "inside", "D, m", "least D, m"
     );
     for v in kept {
         let Ok(rows) = &v.result else { continue };
-        for r in &rows.phases {
+        // (the take-off is every landing's: shown once)
+        let shown =
+            rows.phases.iter().enumerate().filter(|(i, r)| {
+                r.phase == Phase::Landing || !rows.phases[..*i].iter().any(|q| q.phase == Phase::TakeOff)
+            });
+        for (_, r) in shown {
+            let path = match r.phase {
+                Phase::TakeOff => "take-off".to_string(),
+                Phase::Landing => format!("landing, {}", r.landing.name()),
+            };
             let least = r.least.as_ref().map_or("-".to_string(), |l| {
                 format!(
                     "{:+.1} ({} {} at {:.1} s, x {:.1}, h {:.1})",
@@ -368,15 +377,14 @@ fn table(kept: &[Volumes]) -> String {
             });
             let _ = writeln!(
                 s,
-                "{:<22} {:<13} {:<13} {:<9} {:>6} {:>7.1}  {:<52} {:>9}",
+                "{:<22} {:<13} {:<23} {:>6} {:>6.1} {:>10}  {}",
                 v.aircraft_id,
                 v.case_id,
-                r.landing.name(),
-                r.phase.name(),
+                path,
                 if r.first_outside.is_none() { "yes" } else { "no" },
                 r.d,
+                r.smallest_d.map_or("-".to_string(), |d| format!("{d:.1}")),
                 least,
-                r.smallest_d.map_or("-".to_string(), |d| format!("{d:.1}"))
             );
         }
     }
