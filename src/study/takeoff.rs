@@ -320,30 +320,45 @@ impl Study for Takeoff {
         vec![("volume", c), ("takeoff", f)]
     }
 
-    fn keeps(&self, _plan: &Plan) -> bool {
-        true
-    }
-
-    fn finish(&self, _plan: &Plan, _dir: &Path, kept: &[Volumes]) -> Result<Option<String>, String> {
-        Ok(Some(table(kept)))
-    }
-
     fn consolidate(dir: &Path) -> Result<String, String> {
         use crate::output::present::aggregate;
         let manifests = aggregate::verified(dir)?;
         let by = ["case_index", "landing", "phase_index"];
-        let rows = aggregate::consolidate_kind(dir, &manifests, "volume", &by)?.map_or(0, |df| df.height());
+        let volume = aggregate::consolidate_kind(dir, &manifests, "volume", &by)?;
         let by = ["case_index", "failed_group", "t_s"];
-        let instants = aggregate::consolidate_kind(dir, &manifests, "takeoff", &by)?.map_or(0, |df| df.height());
-        let cases: usize = manifests.iter().map(|m| m.cases).sum();
-        Ok(format!(
-            "take-off volume: {rows} paths over {cases} cases in volume.parquet; {instants} failure instants in takeoff.parquet\n"
-        ))
+        let failures = aggregate::consolidate_kind(dir, &manifests, "takeoff", &by)?;
+        match volume {
+            Some(v) => table(&v, failures.as_ref()),
+            None => Ok("take-off volume: no case could be built\n".into()),
+        }
     }
 }
 
-/// Per case, landing and phase: inside or not, the least clearance and where, the smallest D.
-fn table(kept: &[Volumes]) -> String {
+/// Rows of each of the terminal's tables, at most (the rest are in the Parquet).
+const SHOWN: usize = 40;
+
+/// The terminal's tables from the consolidated frames: per case, the take-off (every landing's,
+/// shown once) and each landing against the volume; per case and failed group, when the
+/// aircraft can still land back or continue, and the instants where it can do neither.
+fn table(volume: &polars::prelude::DataFrame, failures: Option<&polars::prelude::DataFrame>) -> Result<String, String> {
+    use crate::output::present::aggregate::{floats, texts};
+    let bools = |df: &polars::prelude::DataFrame, name: &str, what: &str| -> Result<Vec<bool>, String> {
+        let c = df.column(name).and_then(|c| c.bool().cloned()).map_err(|e| format!("{what}: {e}"))?;
+        Ok(c.iter().map(|v| v.unwrap_or(false)).collect())
+    };
+    let text = |name: &str| texts(volume, name, "volume");
+    let num = |name: &str| floats(volume, name, "volume");
+    let (aircraft, case, landing, phase, point, segment) = (
+        text("aircraft")?,
+        text("case")?,
+        text("landing")?,
+        text("phase")?,
+        text("least_point")?,
+        text("least_segment")?,
+    );
+    let (d, smallest, clearance) = (num("d_m")?, num("smallest_d_m")?, num("least_clearance_m")?);
+    let (t, x, h) = (num("least_t_s")?, num("least_x_m")?, num("least_h_m")?);
+    let inside = bools(volume, "inside", "volume")?;
     let mut s = String::new();
     let _ =
         writeln!(s, "take-off and landing paths against the vertiport's volume (x along the track, h above the pad)");
@@ -352,98 +367,77 @@ fn table(kept: &[Volumes]) -> String {
         "{:<22} {:<13} {:<23} {:>6} {:>6} {:>10}  least clearance, m (where)",
         "aircraft", "case", "path", "inside", "D, m", "least D, m"
     );
-    for v in kept {
-        let Ok(rows) = &v.result else { continue };
-        // (the take-off is every landing's: shown once)
-        let shown =
-            rows.phases.iter().enumerate().filter(|(i, r)| {
-                r.phase == Phase::Landing || !rows.phases[..*i].iter().any(|q| q.phase == Phase::TakeOff)
-            });
-        for (_, r) in shown {
-            let path = match r.phase {
-                Phase::TakeOff => "take-off".to_string(),
-                Phase::Landing => format!("landing, {}", r.landing.name()),
-            };
-            let least = r.least.as_ref().map_or("-".to_string(), |l| {
-                format!(
-                    "{:+.1} ({} {} at {:.1} s, x {:.1}, h {:.1})",
-                    l.clearance,
-                    l.point,
-                    l.segment.name(),
-                    l.t,
-                    l.x,
-                    l.h
-                )
-            });
-            let _ = writeln!(
-                s,
-                "{:<22} {:<13} {:<23} {:>6} {:>6.1} {:>10}  {}",
-                v.aircraft_id,
-                v.case_id,
-                path,
-                if r.first_outside.is_none() { "yes" } else { "no" },
-                r.d,
-                r.smallest_d.map_or("-".to_string(), |d| format!("{d:.1}")),
-                least,
-            );
-        }
+    // (the take-off is every landing's: shown once per case)
+    let rows: Vec<usize> = (0..volume.height())
+        .filter(|&i| phase[i] != Phase::TakeOff.name() || !(0..i).any(|j| case[j] == case[i] && phase[j] == phase[i]))
+        .collect();
+    for &i in rows.iter().take(SHOWN) {
+        let path =
+            if phase[i] == Phase::TakeOff.name() { "take-off".to_string() } else { format!("landing, {}", landing[i]) };
+        let least = if clearance[i].is_nan() {
+            "-".to_string()
+        } else {
+            format!("{:+.1} ({} {} at {:.1} s, x {:.1}, h {:.1})", clearance[i], point[i], segment[i], t[i], x[i], h[i])
+        };
+        let least_d = if smallest[i].is_nan() { "-".to_string() } else { format!("{:.1}", smallest[i]) };
+        let verdict = if inside[i] { "yes" } else { "no" };
+        let _ = writeln!(
+            s,
+            "{:<22} {:<13} {path:<23} {verdict:>6} {:>6.1} {least_d:>10}  {least}",
+            aircraft[i], case[i], d[i]
+        );
     }
+    if rows.len() > SHOWN {
+        let _ = writeln!(s, "... and {} more paths in volume.parquet", rows.len() - SHOWN);
+    }
+    let Some(f) = failures else { return Ok(s) };
+    let text = |name: &str| texts(f, name, "takeoff");
+    let (aircraft, case, group) = (text("aircraft")?, text("case")?, text("failed_group")?);
+    let (go_limit, back_limit) = (text("continue_limit")?, text("land_back_limit")?);
+    let t = floats(f, "t_s", "takeoff")?;
+    let (continues, lands_back) = (bools(f, "continues", "takeoff")?, bools(f, "lands_back", "takeoff")?);
     let _ = writeln!(s, "\none rotor out at each instant of the take-off: continue, or come back down onto the FATO");
     let _ = writeln!(
         s,
         "{:<22} {:<13} {:<12} {:>16} {:>16}  neither, s from lift-off (what breaks: continuing; landing back)",
         "aircraft", "case", "failed group", "last lands back", "continues from"
     );
-    for v in kept {
-        let Ok(rows) = &v.result else { continue };
-        let mut groups: Vec<&str> = Vec::new();
-        for f in &rows.failures {
-            if !groups.contains(&f.group.as_str()) {
-                groups.push(&f.group);
+    // Runs of rows of one case and group, in time.
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    for i in 0..f.height() {
+        match runs.last_mut() {
+            Some(r) if case[r.start] == case[i] && group[r.start] == group[i] => r.end = i + 1,
+            _ => runs.push(i..i + 1),
+        }
+    }
+    for r in runs.iter().take(SHOWN) {
+        let back = r.clone().rfind(|&i| lands_back[i]).map_or("-".into(), |i| format!("{:.1} s", t[i]));
+        let on = r.clone().find(|&i| continues[i]).map_or("never".into(), |i| format!("{:.1} s", t[i]));
+        // The instants where it can do neither: `a-b` s, with what breaks at the first of each.
+        let mut neither: Vec<String> = Vec::new();
+        let mut i = r.start;
+        while i < r.end {
+            if continues[i] || lands_back[i] {
+                i += 1;
+                continue;
             }
+            let first = i;
+            while i < r.end && !continues[i] && !lands_back[i] {
+                i += 1;
+            }
+            neither.push(format!("{:.1}-{:.1} ({}; {})", t[first], t[i - 1], go_limit[first], back_limit[first]));
         }
-        for g in groups {
-            let here: Vec<&Failure> = rows.failures.iter().filter(|f| f.group == g).collect();
-            let back = here.iter().rfind(|f| f.lands_back).map_or("-".into(), |f| format!("{:.1} s", f.t));
-            let on = here.iter().find(|f| f.continues).map_or("never".into(), |f| format!("{:.1} s", f.t));
-            let _ = writeln!(
-                s,
-                "{:<22} {:<13} {:<12} {:>16} {:>16}  {}",
-                v.aircraft_id,
-                v.case_id,
-                g,
-                back,
-                on,
-                spans(&here)
-            );
-        }
+        let neither = if neither.is_empty() { "none".to_string() } else { neither.join(", ") };
+        let _ = writeln!(
+            s,
+            "{:<22} {:<13} {:<12} {back:>16} {on:>16}  {neither}",
+            aircraft[r.start], case[r.start], group[r.start]
+        );
     }
-    s
-}
-
-/// The runs of instants where the aircraft neither continues nor lands back: `a-b` s, with
-/// what breaks at the first of each, or `none`.
-fn spans(failures: &[&Failure]) -> String {
-    let mut out: Vec<String> = Vec::new();
-    let mut i = 0;
-    while i < failures.len() {
-        let bad = |f: &Failure| !f.continues && !f.lands_back;
-        if !bad(failures[i]) {
-            i += 1;
-            continue;
-        }
-        let start = i;
-        while i < failures.len() && bad(failures[i]) {
-            i += 1;
-        }
-        let (a, b) = (failures[start], failures[i - 1]);
-        out.push(format!("{:.1}-{:.1} ({}; {})", a.t, b.t, a.continue_limit, a.land_back_limit));
+    if runs.len() > SHOWN {
+        let _ = writeln!(s, "... and {} more failed groups in takeoff.parquet", runs.len() - SHOWN);
     }
-    if out.is_empty() {
-        "none".into()
-    } else {
-        out.join(", ")
-    }
+    Ok(s)
 }
 
 #[cfg(test)]
