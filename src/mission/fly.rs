@@ -229,9 +229,16 @@ fn step(
     // The wing and the rotors meet the air: the ground speed plus the headwind.
     let va = vx + atmosphere.headwind;
     let flow = Flow::new(va, vz);
-    let (trim, wing) = match attitude {
-        &Attitude::Scheduled { ref schedule, offset } => {
-            let p = schedule.at(offset + t).pitch;
+    // The pitch where the attitude sets it.
+    let held = match attitude {
+        &Attitude::Scheduled { ref schedule, offset } => Some(schedule.at(offset + t).pitch),
+        &Attitude::Fixed(p) => Some(p),
+        // Along the flight path (level when at rest), never steeper nose-down than `floor`.
+        &Attitude::FlightPath { floor } => Some(flow.gamma.max(floor)),
+        Attitude::WingBorne => None,
+    };
+    let (trim, wing) = match held {
+        Some(p) => {
             let wing = aircraft.wing.state_in(&flow, p, rho);
             let trim = match allocator {
                 Some(a) => a.trim_at(p, need(&wing)),
@@ -239,21 +246,7 @@ fn step(
             };
             (trim, wing)
         }
-        &Attitude::Fixed(p) => {
-            let wing = aircraft.wing.state_in(&flow, p, rho);
-            let trim = match allocator {
-                Some(a) => a.trim_at(p, need(&wing)),
-                None => aircraft.layout.trim(modes, p, need(&wing)),
-            };
-            (trim, wing)
-        }
-        &Attitude::FlightPath { floor } => {
-            // Along the flight path (level when at rest), never steeper nose-down than `floor`.
-            let p = flow.gamma.max(floor);
-            let wing = aircraft.wing.state_in(&flow, p, rho);
-            (aircraft.layout.trim(modes, p, need(&wing)), wing)
-        }
-        Attitude::WingBorne => {
+        None => {
             let required = |pitch: f64| need(&aircraft.wing.state_in(&flow, pitch, rho));
             let trim = aircraft
                 .layout
