@@ -163,10 +163,13 @@ pub fn consolidate(dir: &Path) -> Result<String, String> {
         let lines: Vec<String> = bad
             .iter()
             .map(|(g, list)| {
-                let cruise = list.iter().any(|p| p == "cruise");
+                let cruise = SegmentKind::Cruise.name();
                 let which = if list.len() == phases.len() {
                     "every phase".to_string()
-                } else if !cruise && list.len() + 1 == phases.len() && phases.iter().any(|p| *p == "cruise") {
+                } else if !list.iter().any(|p| p == cruise)
+                    && list.len() + 1 == phases.len()
+                    && phases.iter().any(|p| *p == cruise)
+                {
                     "every phase but the cruise".to_string()
                 } else {
                     list.join(", ")
