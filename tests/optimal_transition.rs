@@ -73,7 +73,7 @@ fn the_optimum_keeps_every_limit_and_saves_energy_where_table_5_is_allowed() {
 fn within_the_vertiports_volume_the_climb_stays_inside_and_costs_what_the_free_search_saves() {
     use evtol_mission::mission::takeoff::{fly_phase, instants, placed, Phase};
     use evtol_mission::mission::volume::assess;
-    use evtol_mission::study::optimal::{within_volume, Enclosure};
+    use evtol_mission::study::optimal::within_volume;
     // A's Table 5 climb leaves EASA's reference volume type 1 just below its high hover height
     // (it moves forward by more than the volume widens there); the energy-optimal climb
     // accelerates earlier still. Within the volume, the search must climb before it
@@ -108,7 +108,7 @@ fn within_the_vertiports_volume_the_climb_stays_inside_and_costs_what_the_free_s
     let plans = best.plan(Mission::Main, Landing::Vertical);
     let flown = fly_phase(&a, &best, &plans, Phase::TakeOff, settings);
     let at = instants(&flown, Phase::TakeOff);
-    let enclosure = Enclosure::of(&spec.vertiport, &a);
+    let enclosure = spec.vertiport.enclosure(&a);
     let pass = assess(&enclosure.volume, placed(&enclosure.outline, &at));
     assert_eq!(pass.first_outside, None);
     assert!((pass.least.unwrap().clearance - within.clearance.unwrap()).abs() < 1e-9);

@@ -7,7 +7,7 @@ use super::evaluate::Settings;
 use super::fly::{fly_segment, Keep, SegmentResult, Stepping};
 use super::pitch::Law;
 use super::plan::{MissionParams, SegmentPlan};
-use super::volume::{Outline, Point};
+use super::volume::{assess, Outline, Pass, Point, Volume};
 use crate::catalog::Aircraft;
 use crate::vocab::{Landing, Mission, SegmentKind};
 use rayon::prelude::*;
@@ -137,8 +137,27 @@ pub fn reach(aircraft: &Aircraft) -> (f64, f64) {
     ends.fold((0.0, 0.0), |(a, f): (f64, f64), (lo, hi)| (a.min(lo), f.max(hi)))
 }
 
+/// A vertiport's volume for an aircraft of largest dimension `d` (m), and the aircraft's outline:
+/// what a take-off or a landing must stay inside.
+#[derive(Debug, Clone)]
+pub struct Enclosure {
+    pub d: f64,
+    pub volume: Volume,
+    pub outline: Outline,
+}
+
+impl Enclosure {
+    /// A phase's segments as flown, in order, against the volume (`volume::assess`).
+    pub fn judge(&self, flown: &[SegmentResult], phase: Phase) -> Pass<'_> {
+        assess(&self.volume, placed(&self.outline, &instants(flown, phase)))
+    }
+}
+
 /// Each instant's outline, placed.
-pub fn placed<'a>(outline: &'a Outline, instants: &'a [Instant]) -> impl Iterator<Item = Vec<(&'a str, Point)>> + 'a {
+pub fn placed<'o: 'i, 'i>(
+    outline: &'o Outline,
+    instants: &'i [Instant],
+) -> impl Iterator<Item = Vec<(&'o str, Point)>> + 'i {
     instants.iter().map(move |i| outline.placed(i.x, i.h, i.pitch, &i.shafts))
 }
 

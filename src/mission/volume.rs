@@ -101,14 +101,10 @@ impl Volume {
     }
 
     /// The right wall (x >= 0), bottom to top, as a chain of corners.
-    fn wall(&self) -> Vec<Point> {
-        let mut w: Vec<Point> = self.sections.iter().map(|s| Point { x: s.width / 2.0, z: s.height }).collect();
-        let top = self.highest();
-        if self.top > top.height {
-            let x = self.half_width(self.top).expect("the top is within the volume");
-            w.push(Point { x, z: self.top });
-        }
-        w
+    fn wall(&self) -> impl Iterator<Item = Point> + '_ {
+        let top = (self.top > self.highest().height)
+            .then(|| Point { x: self.half_width(self.top).expect("the top is within the volume"), z: self.top });
+        self.sections.iter().map(|s| Point { x: s.width / 2.0, z: s.height }).chain(top)
     }
 
     /// Signed distance from a point to the nearer wall, m: positive inside, negative outside
@@ -116,8 +112,9 @@ impl Volume {
     pub fn clearance(&self, p: Point) -> Option<f64> {
         let half = self.half_width(p.z)?;
         let q = Point { x: p.x.abs(), z: p.z.max(0.0) };
-        let wall = self.wall();
-        let d = wall.windows(2).map(|s| to_segment(q, s[0], s[1])).fold(to_segment(q, wall[0], wall[0]), f64::min);
+        let mut corners = self.wall();
+        let first = corners.next().expect("a checked volume has a section");
+        let (d, _) = corners.fold((to_segment(q, first, first), first), |(d, a), b| (d.min(to_segment(q, a, b)), b));
         // (the mirror wall is never nearer than this one to a point on its side: every corner
         // of this wall has x > 0)
         Some(if q.x <= half { d } else { -d })
@@ -174,40 +171,44 @@ impl Outline {
 
 /// The least clearance of a path, and where it is.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Least {
+pub struct Least<'a> {
     /// m: negative where a point of the outline is outside the volume.
     pub clearance: f64,
     /// The path's instant, as the caller numbers it.
     pub index: usize,
     /// The outline's point: `cg` or a rotor group's name.
-    pub point: String,
+    pub point: &'a str,
     pub at: Point,
 }
 
 /// A path against a volume.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Pass {
+pub struct Pass<'a> {
     /// The least clearance from the walls and where (None where the whole path is above the top).
-    pub least: Option<Least>,
-    /// The first instant with a point outside.
+    pub least: Option<Least<'a>>,
+    /// The first instant with a point outside, and how many have one.
     pub first_outside: Option<usize>,
+    pub outside: usize,
     /// The least factor on the widths that holds every point below the top.
     pub width_needed: f64,
 }
 
 /// A path's outlines (each instant's points, `Outline::placed`) against a volume.
-pub fn assess<'a>(volume: &Volume, path: impl IntoIterator<Item = Vec<(&'a str, Point)>>) -> Pass {
-    let mut pass = Pass { least: None, first_outside: None, width_needed: 0.0 };
+pub fn assess<'a>(volume: &Volume, path: impl IntoIterator<Item = Vec<(&'a str, Point)>>) -> Pass<'a> {
+    let mut pass = Pass { least: None, first_outside: None, outside: 0, width_needed: 0.0 };
     for (index, points) in path.into_iter().enumerate() {
+        let mut out = false;
         for (what, p) in points {
             let Some(c) = volume.clearance(p) else { continue };
             pass.width_needed = pass.width_needed.max(volume.width_needed(p).unwrap_or(0.0));
-            if c < 0.0 {
-                pass.first_outside.get_or_insert(index);
-            }
+            out |= c < 0.0;
             if pass.least.as_ref().is_none_or(|l| c < l.clearance) {
-                pass.least = Some(Least { clearance: c, index, point: what.to_string(), at: p });
+                pass.least = Some(Least { clearance: c, index, point: what, at: p });
             }
+        }
+        if out {
+            pass.first_outside.get_or_insert(index);
+            pass.outside += 1;
         }
     }
     pass
@@ -320,8 +321,9 @@ mod tests {
         let least = pass.least.unwrap();
         assert_eq!(least.index, 4);
         assert!((least.clearance + 2.0).abs() < 1e-12);
-        // It first leaves at the fifth instant; the fourth (x = 9) is 1 m inside.
-        assert_eq!(pass.first_outside, Some(4));
+        // It first leaves at the fifth instant, the only one outside; the fourth (x = 9) is 1 m
+        // inside.
+        assert_eq!((pass.first_outside, pass.outside), (Some(4), 1));
         assert!((pass.width_needed - 1.2).abs() < 1e-12);
         // Widths in proportion to d (this funnel at d = 10): the path needs d = 12.
         let d = smallest(|d| v.widened(d / 10.0), &path, 1e-6, 1e3).unwrap();

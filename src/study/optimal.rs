@@ -26,8 +26,7 @@ use crate::catalog::Aircraft;
 use crate::mission::evaluate::{evaluate, Settings};
 use crate::mission::fly::{flag, fly_segment, Keep, SegmentResult, Stepping};
 use crate::mission::plan::{Coefficients, MissionParams, SegmentPlan};
-use crate::mission::takeoff::{instants, largest_dimension, outline, placed, Phase};
-use crate::mission::volume::{Outline, Volume};
+use crate::mission::takeoff::{Enclosure, Phase};
 use crate::output::write::columns::Columns;
 use crate::physics::G;
 use crate::pipeline::{Case, Plan};
@@ -220,45 +219,17 @@ fn outside(c: &Coefficients, duration: f64) -> f64 {
     d + (1.0 - c.b).max(0.0) + (c.b - 10.0).max(0.0)
 }
 
-/// A vertiport's volume and the aircraft's outline: what a take-off or a landing must stay inside.
-#[derive(Debug, Clone)]
-pub struct Enclosure {
-    pub volume: Volume,
-    pub outline: Outline,
-}
-
-impl Enclosure {
-    /// `spec`'s volume for `aircraft` (its D: `spec.d_m`, or the aircraft's largest dimension).
-    pub fn of(spec: &VertiportSpec, aircraft: &Aircraft) -> Self {
-        let d = spec.d_m.unwrap_or_else(|| largest_dimension(aircraft));
-        Enclosure { volume: spec.volume(d), outline: outline(aircraft) }
-    }
-
-    /// A phase's segments as flown, in order, against the volume: (instants with a point of the
-    /// outline outside, the least clearance in m; None where the whole path is above the top).
-    pub fn judge(&self, flown: &[SegmentResult], phase: Phase) -> (usize, Option<f64>) {
-        let (mut outside, mut least) = (0, None::<f64>);
-        for points in placed(&self.outline, &instants(flown, phase)) {
-            let worst = points.iter().filter_map(|(_, p)| self.volume.clearance(*p)).reduce(f64::min);
-            if let Some(c) = worst {
-                outside += usize::from(c < 0.0);
-                least = Some(least.map_or(c, |l: f64| l.min(c)));
-            }
-        }
-        (outside, least)
-    }
-}
-
-/// A mission's plans for the vertical landing with the chain that holds `which` as flown: under
-/// a solved attitude, that chain's pitch scheduled (`attitude::schedule`; the other chain is not
-/// flown here).
-fn candidate_plans(
+/// A mission's plans for the vertical landing with the chain that holds `which` as flown (under
+/// a solved attitude, that chain's pitch scheduled: `attitude::schedule`; the other chain is not
+/// flown here), and that transition flown at every `dt_s` in its air; None where the mission has
+/// none.
+fn fly_transition(
     aircraft: &Aircraft,
     params: &MissionParams,
     which: Transition,
     mission: Mission,
     settings: Settings,
-) -> Vec<SegmentPlan> {
+) -> Option<(Vec<SegmentPlan>, SegmentResult)> {
     use crate::mission::pitch::Law;
     let mut plans = params.plan(mission, Landing::Vertical);
     if params.attitude.law == Law::Solved {
@@ -272,7 +243,20 @@ fn candidate_plans(
             });
         }
     }
-    plans
+    let flown = fly_planned(aircraft, params, mission, settings, plans.iter().find(|s| s.kind == which.kind())?);
+    Some((plans, flown))
+}
+
+/// One segment of `mission` flown at every `dt_s` in its air, every column kept.
+fn fly_planned(
+    aircraft: &Aircraft,
+    params: &MissionParams,
+    mission: Mission,
+    settings: Settings,
+    plan: &SegmentPlan,
+) -> SegmentResult {
+    let air = params.air_for(settings.atmosphere, mission, plan.kind);
+    fly_segment(aircraft, plan, air, Stepping::Fixed(params.dt_s), Keep::Everything)
 }
 
 /// One candidate flown.
@@ -302,13 +286,7 @@ pub fn fly_candidate(
     let eta = settings.basis.efficiency(aircraft);
     let mut out = Flown { energy: 0.0, broken: 0, clearance: None };
     for &m in missions {
-        let plans = candidate_plans(aircraft, params, which, m, settings);
-        let fly = |p: &SegmentPlan| {
-            let air = params.air_for(settings.atmosphere, m, p.kind);
-            fly_segment(aircraft, p, air, Stepping::Fixed(params.dt_s), Keep::Everything)
-        };
-        let Some(seg) = plans.iter().find(|s| s.kind == which.kind()) else { continue };
-        let r = fly(seg);
+        let Some((plans, r)) = fly_transition(aircraft, params, which, m, settings) else { continue };
         out.energy += r.energy / eta;
         // Comfort binds the main mission; the reserve (an emergency) need only trim within its
         // rotors' limits: its transitions are Table 1's shorter ones on the same coefficients,
@@ -323,15 +301,18 @@ pub fn fly_candidate(
         if let (Some((enclosure, confine)), Mission::Main) = (enclosure, m) {
             // The phase in order: the hover climb before the climb, the hover descent after the descent.
             let phase = which.phase();
-            let hover = plans.iter().find(|p| phase.has(p.kind) && p.kind != which.kind()).map(fly);
+            let hover = plans
+                .iter()
+                .find(|p| phase.has(p.kind) && p.kind != which.kind())
+                .map(|p| fly_planned(aircraft, params, m, settings, p));
             let flown: Vec<SegmentResult> = match which {
                 Transition::Climb => hover.into_iter().chain([r]).collect(),
                 Transition::Descent => std::iter::once(r).chain(hover).collect(),
             };
-            let (outside, clearance) = enclosure.judge(&flown, phase);
-            out.clearance = clearance;
+            let pass = enclosure.judge(&flown, phase);
+            out.clearance = pass.least.map(|l| l.clearance);
             if confine {
-                out.broken += outside;
+                out.broken += pass.outside;
             }
         }
     }
@@ -432,7 +413,7 @@ pub fn search(
     spec: &OptimalSpec,
 ) -> Found {
     let limits = Limits::of(spec);
-    let enclosure = Enclosure::of(&spec.vertiport, aircraft);
+    let enclosure = spec.vertiport.enclosure(aircraft);
     let confine = spec.stay_in_volume;
     let bound = confine.then_some((&enclosure, true));
     let missions: &[Mission] = match objective {
@@ -547,10 +528,7 @@ pub type Samples = Vec<[f64; 4]>;
 
 fn trace(aircraft: &Aircraft, params: &MissionParams, which: Transition, settings: Settings) -> Samples {
     let eta = settings.basis.efficiency(aircraft);
-    let plan = candidate_plans(aircraft, params, which, Mission::Main, settings);
-    let Some(seg) = plan.iter().find(|s| s.kind == which.kind()) else { return Vec::new() };
-    let air = params.air_for(settings.atmosphere, Mission::Main, seg.kind);
-    let r = fly_segment(aircraft, seg, air, Stepping::Fixed(params.dt_s), Keep::Everything);
+    let Some((_, r)) = fly_transition(aircraft, params, which, Mission::Main, settings) else { return Vec::new() };
     let t = &r.trace;
     (0..t.len()).map(|i| [t.t[i], t.h[i], t.vx[i], t.power[i] / eta]).collect()
 }

@@ -15,7 +15,7 @@
 use super::{CaseOutcome, Study};
 use crate::mission::attitude::flown_plans;
 use crate::mission::takeoff::{
-    failures, fly_phase, instants, largest_dimension, outline, placed, planned_deceleration, Failure, Phase,
+    failures, fly_phase, instants, largest_dimension, outline, placed, planned_deceleration, Enclosure, Failure, Phase,
 };
 use crate::mission::volume::{assess, smallest, Section, Volume};
 use crate::output::write::columns::Columns;
@@ -108,6 +108,13 @@ impl VertiportSpec {
             },
             None => self.reference(d),
         }
+    }
+
+    /// The volume paths are judged against for `aircraft` (its D: `d_m`, or its largest
+    /// dimension in plan view), with its outline.
+    pub fn enclosure(&self, aircraft: &crate::catalog::Aircraft) -> Enclosure {
+        let d = self.d_m.unwrap_or_else(|| largest_dimension(aircraft));
+        Enclosure { d, volume: self.volume(d), outline: outline(aircraft) }
     }
 
     /// Refuses a figure that makes no volume: (field, reason).
@@ -218,9 +225,7 @@ impl Study for Takeoff {
     fn evaluate(&self, plan: &Plan, case: &Case) -> Volumes {
         let rows = super::resolved(plan, case).and_then(|(aircraft, params)| {
             let settings = plan.settings.for_case(&params);
-            let d = self.spec.d_m.unwrap_or_else(|| largest_dimension(&aircraft));
-            let volume = self.spec.volume(d);
-            let shape = outline(&aircraft);
+            let Enclosure { d, volume, outline: shape } = self.spec.enclosure(&aircraft);
             let deceleration = self.spec.reject_deceleration_mps2.or_else(|| planned_deceleration(&params)).ok_or(
                 "[vertiport] reject_deceleration_mps2: the main mission plans no deceleration to take by default; give one",
             )?;
@@ -247,7 +252,7 @@ impl Study for Takeoff {
                                 clearance: l.clearance,
                                 segment: i.segment,
                                 t: i.t,
-                                point: l.point,
+                                point: l.point.to_string(),
                                 x: l.at.x,
                                 h: l.at.z,
                             }
