@@ -94,9 +94,13 @@ fn rotor(c: &mut Criterion) {
 }
 
 /// One main mission and its reserve at fixed 0.1 s steps, held level and with the pitch solved,
-/// in one group so that the two are measured in the same minutes (`--bench step attitude`).
+/// in one group so that the two are measured in the same minutes (`--bench step attitude`). Each
+/// is flown within a rayon pool (of `RAYON_NUM_THREADS`), as a batch flies its cases: the
+/// parallel loops inside a mission then cost what they cost in a run, not a call into the pool
+/// from outside it.
 fn attitude(c: &mut Criterion) {
     use evtol_mission::mission::pitch::{AttitudeSpec, Law};
+    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
     for id in ["alia-250-like", "vx4-like"] {
         let a = catalog::load(Path::new(&format!("catalog/{id}.toml"))).unwrap();
         let mut g = c.benchmark_group(format!("attitude/{id}"));
@@ -104,7 +108,15 @@ fn attitude(c: &mut Criterion) {
             let params =
                 MissionParams { attitude: AttitudeSpec { law, ..AttitudeSpec::default() }, ..MissionParams::default() };
             g.bench_function(name, |b| {
-                b.iter(|| black_box(evaluate(&a, &params, a.landing, Settings::default()).0.range))
+                b.iter_custom(|iters| {
+                    pool.install(|| {
+                        let start = std::time::Instant::now();
+                        for _ in 0..iters {
+                            black_box(evaluate(&a, &params, a.landing, Settings::default()).0.range);
+                        }
+                        start.elapsed()
+                    })
+                })
             });
         }
         g.finish();

@@ -17,6 +17,7 @@ use super::plan::{Attitude, SegmentPlan};
 use crate::physics::atmosphere::Atmosphere;
 use crate::vocab::SegmentKind;
 use rayon::prelude::*;
+use std::cell::Cell;
 use std::sync::Arc;
 
 /// What it costs to hold a step beyond a limit, W: more than any step within them draws.
@@ -167,13 +168,25 @@ pub fn schedule(
             let instants = (duration / resolution).ceil() as usize;
             let sparse = ((h / 6.0 / resolution).floor() as usize).max(1);
             let span = |i: usize| (((i as f64 * resolution) / h) as usize).min(knots - 1);
+            // Each instant's last check, at the pitch flown there: a repair moves a few control
+            // points, and the instants that the others alone blend keep their pitch, and their
+            // check, from round to round.
+            let checked: Vec<Cell<Option<(u64, bool)>>> = vec![Cell::new(None); instants + 1];
             for _ in 0..REPAIRS {
                 let control = least_cost_path(&options, &cost_table, rate * h).unwrap_or_else(|| vec![start; knots]);
                 let trial = Schedule { spacing: h, control };
                 let breaks = |i: usize| {
                     let t = (i as f64 * resolution).min(duration);
-                    let (plan, local) = at(t);
-                    probe.breaks(plan, None, air(plan.kind), local, trial.at(t).pitch)
+                    let pitch = trial.at(t).pitch;
+                    match checked[i].get() {
+                        Some((p, broken)) if p == pitch.to_bits() => broken,
+                        _ => {
+                            let (plan, local) = at(t);
+                            let broken = probe.breaks(plan, None, air(plan.kind), local, pitch);
+                            checked[i].set(Some((pitch.to_bits(), broken)));
+                            broken
+                        }
+                    }
                 };
                 let edge: Vec<bool> = (0..knots)
                     .map(|k| {

@@ -10,6 +10,7 @@
 //! negative thrust is stopped and the rest re-solved; what cannot be balanced is reported.
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use smallvec::{smallvec, SmallVec};
 
 /// The largest number of unknowns a layout may have.
 pub const MAX_UNKNOWNS: usize = 16;
@@ -93,7 +94,9 @@ impl GroupThrust {
 pub struct Trim {
     /// Pitch attitude, rad.
     pub pitch: f64,
-    pub thrust: Vec<GroupThrust>,
+    /// Each group's thrust, in the layout's order (held inline for up to four groups: a trim is
+    /// made at every step, and an allocation per step cost a fifth of the step loop).
+    pub thrust: SmallVec<[GroupThrust; 4]>,
     /// Unbalanced (F_x, F_z) in N and moment in N m: allocated minus required.
     pub residual: [f64; 3],
     /// Groups whose thrust was clamped to zero.
@@ -185,7 +188,7 @@ impl Layout {
 
     fn assemble(&self, cols: &[Column], u: &[f64], pitch: f64, f: &Vector3<f64>, clamped: Vec<usize>) -> Trim {
         let (s, c) = pitch.sin_cos();
-        let mut thrust = vec![GroupThrust::default(); self.groups.len()];
+        let mut thrust: SmallVec<[GroupThrust; 4]> = smallvec![GroupThrust::default(); self.groups.len()];
         let mut total = Vector3::zeros();
         for (col, &uj) in cols.iter().zip(u) {
             let t = &mut thrust[col.group];
