@@ -51,7 +51,6 @@ pub struct Report {
 /// Failed cases named in a report, at most.
 pub const FAILURES_SHOWN: usize = 20;
 
-/// Runs a plan (or a shard of it) into `opts.out`, with the study it chose.
 /// `cases` in `seconds` as a rate for people: whole cases per second from 10 up, two significant
 /// figures below (a slow study's 0.24 cases/s is not "0").
 pub fn rate(cases: usize, seconds: f64) -> String {
@@ -66,6 +65,7 @@ pub fn rate(cases: usize, seconds: f64) -> String {
     format!("{r:.digits$} cases/s")
 }
 
+/// Runs a plan (or a shard of it) into `opts.out`, with the study it chose.
 pub fn run(plan: &Plan, study: &Choice, opts: &Options) -> Result<Report, String> {
     struct Runner<'a> {
         plan: &'a Plan,

@@ -97,18 +97,12 @@ pub fn consolidate(dir: &Path) -> Result<String, String> {
     let Some(df) = crate::output::present::aggregate::consolidate_kind(dir, &manifests, "oei", &by)? else {
         return Ok("one rotor out: no case could be built\n".into());
     };
-    use crate::output::present::aggregate::{floats, texts};
+    use crate::output::present::aggregate::{bools, floats, texts};
     // The terminal table: per aircraft, case and landing, each phase's verdict.
     let text = |name: &str| texts(&df, name, "oei");
     let (aircraft, case, landing, segment, group) =
         (text("aircraft")?, text("case")?, text("landing")?, text("segment")?, text("failed_group")?);
-    let ok: Vec<bool> = df
-        .column("survivable")
-        .and_then(|c| c.bool().cloned())
-        .map_err(|e| format!("oei: {e}"))?
-        .iter()
-        .map(|v| v.unwrap_or(false))
-        .collect();
+    let ok = bools(&df, "survivable", "oei")?;
     let increase = floats(&df, "peak_power_increase_kw", "oei")?;
     let mut s = String::new();
     let _ = writeln!(

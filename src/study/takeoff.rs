@@ -346,11 +346,7 @@ const SHOWN: usize = 40;
 /// shown once) and each landing against the volume; per case and failed group, when the
 /// aircraft can still land back or continue, and the instants where it can do neither.
 fn table(volume: &polars::prelude::DataFrame, failures: Option<&polars::prelude::DataFrame>) -> Result<String, String> {
-    use crate::output::present::aggregate::{floats, texts};
-    let bools = |df: &polars::prelude::DataFrame, name: &str, what: &str| -> Result<Vec<bool>, String> {
-        let c = df.column(name).and_then(|c| c.bool().cloned()).map_err(|e| format!("{what}: {e}"))?;
-        Ok(c.iter().map(|v| v.unwrap_or(false)).collect())
-    };
+    use crate::output::present::aggregate::{bools, floats, texts};
     let text = |name: &str| texts(volume, name, "volume");
     let num = |name: &str| floats(volume, name, "volume");
     let (aircraft, case, landing, phase, point, segment) = (
@@ -373,9 +369,9 @@ fn table(volume: &polars::prelude::DataFrame, failures: Option<&polars::prelude:
         "aircraft", "case", "path", "inside", "D, m", "least D, m"
     );
     // (the take-off is every landing's: shown once per case)
-    let rows: Vec<usize> = (0..volume.height())
-        .filter(|&i| phase[i] != Phase::TakeOff.name() || !(0..i).any(|j| case[j] == case[i] && phase[j] == phase[i]))
-        .collect();
+    let mut took_off = std::collections::HashSet::new();
+    let rows: Vec<usize> =
+        (0..volume.height()).filter(|&i| phase[i] != Phase::TakeOff.name() || took_off.insert(&case[i])).collect();
     for &i in rows.iter().take(SHOWN) {
         let path =
             if phase[i] == Phase::TakeOff.name() { "take-off".to_string() } else { format!("landing, {}", landing[i]) };

@@ -99,6 +99,12 @@ pub fn floats(df: &DataFrame, name: &str, what: &str) -> Result<Vec<f64>, String
     Ok(c.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
 }
 
+/// A boolean column of a frame, nulls as false (an error says `what` and why).
+pub fn bools(df: &DataFrame, name: &str, what: &str) -> Result<Vec<bool>, String> {
+    let c = df.column(name).and_then(|c| c.bool().cloned()).map_err(|e| format!("{what}: {e}"))?;
+    Ok(c.iter().map(|v| v.unwrap_or(false)).collect())
+}
+
 /// Moves `aircraft` to the front.
 fn aircraft_first(df: &DataFrame) -> Result<DataFrame, String> {
     let mut names: Vec<String> = vec!["aircraft".into()];
