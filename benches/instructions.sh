@@ -37,8 +37,8 @@ count() { # pipeline file
     sed -n 's/.*Collected : \([0-9]*\).*/\1/p' "$work/log"
 }
 printf "%-16s %14s %14s %7s\n" aircraft level solved ratio
+declare -A per # instructions per case, by law
 for a in $aircraft; do
-    declare -A per
     for law in level solved; do
         pipeline "$a" "$law" 1 > "$work/one.toml"
         pipeline "$a" "$law" 4 > "$work/four.toml"
