@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Instructions per case, held level and with the pitch solved (docs/model.md, "The cost"): each
 # aircraft's main mission and reserve at fixed 0.1 s steps, summaries only, one thread, counted
-# by valgrind's callgrind. A count does not depend on the machine's load, so two builds, or the
-# two laws, compare in one run however noisy the machine; the time they take does not follow
-# the count exactly (memory, libm), so criterion's timings stay the measure of speed. Per case:
+# by valgrind's callgrind. A count moves by under 1 % with the machine's load (a pool thread's
+# waiting), so two builds, or the two laws, compare however noisy the machine; the time they
+# take does not follow the count exactly (memory, libm), so criterion's timings stay the measure
+# of speed. Per case:
 # a run of four cases (cruise at 67-70 m/s) less a run of one (70 m/s), over three: the start-up
 # cancels.
 #   EVTOL=path/to/evtol AIRCRAFT="alia-250-like vx4-like" bash benches/instructions.sh
