@@ -331,3 +331,45 @@ fn a_route_between_two_grounds_joins_the_cruise_in_each_grounds_air() {
         assert!(failing(m).iter().all(|(_, n)| *n == 0), "{:?}: {}", failing(m), m.reason);
     }
 }
+
+#[test]
+fn a_flight_taking_the_searchs_trims_flies_the_steps_it_would_have_trimmed_itself() {
+    // The schedule's search checks its trims at the instants a flight at fixed steps flies, and
+    // the flight takes those it finds at the schedule's pitch instead of trimming them again:
+    // every segment of each reference aircraft's main mission and reserve, flown with them and
+    // without, gives the same traces, bit for bit. Also the VX4-like with its rotors held to
+    // 4 kN, about the 3.9 kN the eight carry on average in the hover (3,175 kg): its schedule
+    // cannot keep the limit everywhere, and the search's repair rounds leave checks at pitches
+    // it does not fly, which the flight must not take.
+    use evtol_mission::mission::attitude::flown_plans_trimmed;
+    use evtol_mission::mission::fly::{fly_segment, fly_trimmed, Keep, Stepping};
+    use evtol_mission::physics::atmosphere::Atmosphere;
+    use evtol_mission::vocab::Mission;
+    let p = params(Law::Solved, 0.1);
+    let held_to_4_kn = {
+        let mut a = load("vx4-like");
+        a.groups.iter_mut().for_each(|g| g.max_thrust = 4000.0);
+        a
+    };
+    let fleet = ["alia-250-like", "s4-like", "vx4-like", "generic-tilt"].map(|id| (id, load(id)));
+    for (id, a) in fleet.iter().map(|(id, a)| (*id, a)).chain([("vx4-like held to 4 kN", &held_to_4_kn)]) {
+        for mission in [Mission::Main, Mission::Reserve] {
+            let (plans, trimmed) = flown_plans_trimmed(a, &p, mission, a.landing, Atmosphere::PAPER);
+            let mut taken = 0;
+            for (plan, trimmed) in plans.iter().zip(trimmed) {
+                let air = p.air_for(Atmosphere::PAPER, mission, plan.kind);
+                taken += trimmed.as_ref().map_or(0, |t| t.held());
+                let with = fly_trimmed(a, plan, air, Stepping::Fixed(p.dt_s), Keep::Everything, trimmed);
+                let without = fly_segment(a, plan, air, Stepping::Fixed(p.dt_s), Keep::Everything);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                let what = format!("{id} {mission:?} {:?}", plan.kind);
+                assert_eq!(with.energy.to_bits(), without.energy.to_bits(), "{what}: energy");
+                assert_eq!(bits(&with.trace.pitch), bits(&without.trace.pitch), "{what}: pitch");
+                assert_eq!(bits(&with.trace.power), bits(&without.trace.power), "{what}: power");
+                assert_eq!(bits(&with.trace.imbalance), bits(&without.trace.imbalance), "{what}: imbalance");
+                assert_eq!(with.trace.flags, without.trace.flags, "{what}: flags");
+            }
+            assert!(taken > 0, "{id} {mission:?}: the flight took none of the search's trims");
+        }
+    }
+}

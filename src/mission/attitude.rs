@@ -11,13 +11,13 @@
 //! the search bounds the flown history at every instant, joins included. The transition descent
 //! starts with a few seconds of the cruise (`lead_s`) in which to pitch over.
 
-use super::fly::{fly_segment, Keep, Probe, Stepping};
+use super::fly::{fixed_instants, fly_segment, Checked, Keep, Probe, Stepping, Trimmed};
 use super::pitch::{grid as grid_of, least_cost_path, AttitudeSpec, Schedule};
 use super::plan::{Attitude, SegmentPlan};
 use crate::physics::atmosphere::Atmosphere;
 use crate::vocab::SegmentKind;
 use rayon::prelude::*;
-use std::cell::Cell;
+use std::cell::RefCell;
 use std::sync::Arc;
 
 /// What it costs to hold a step beyond a limit, W: more than any step within them draws.
@@ -38,28 +38,44 @@ pub fn flown_plans(
     landing: crate::vocab::Landing,
     departure: Atmosphere,
 ) -> Vec<SegmentPlan> {
+    flown_plans_trimmed(aircraft, params, mission, landing, departure).0
+}
+
+/// `flown_plans`, with the steps the schedule's search trimmed at each segment's fixed instants
+/// of `params.dt_s` (`schedule`), for `aircraft` in that air.
+pub fn flown_plans_trimmed(
+    aircraft: &crate::catalog::Aircraft,
+    params: &super::plan::MissionParams,
+    mission: crate::vocab::Mission,
+    landing: crate::vocab::Landing,
+    departure: Atmosphere,
+) -> (Vec<SegmentPlan>, Vec<Option<Trimmed>>) {
     let mut plans = params.plan(mission, landing);
-    if params.attitude.law == super::pitch::Law::Solved {
-        schedule(aircraft, &params.attitude, params.dt_s, &mut plans, |kind| params.air_for(departure, mission, kind));
-    }
-    plans
+    let trimmed = if params.attitude.law == super::pitch::Law::Solved {
+        schedule(aircraft, &params.attitude, params.dt_s, &mut plans, |kind| params.air_for(departure, mission, kind))
+    } else {
+        plans.iter().map(|_| None).collect()
+    };
+    (plans, trimmed)
 }
 
 /// Schedules the pitch of a mission's segments (`plans`, in order, as `MissionParams::plan`
 /// gives them) for the least energy within `spec`'s bounds: the chain from the pad (level) to
 /// the wing-borne cruise, and from it back to the pad. `air` is the air of each segment. The
 /// cruise keeps its solved pitch, which the chains join at rest. The flown schedule's trim is
-/// checked every `resolution` s near an edge, a moving pitch or a break, and every sixth of a
-/// knot spacing elsewhere.
+/// checked at the instants a flight at fixed `resolution` s steps flies (`fixed_instants`): at
+/// each near an edge, a moving pitch or a break, and every sixth of a knot spacing elsewhere.
+/// Returns, per plan, the steps so checked at the schedule's pitch (`Trimmed`).
 pub fn schedule(
     aircraft: &crate::catalog::Aircraft,
     spec: &AttitudeSpec,
     resolution: f64,
     plans: &mut [SegmentPlan],
     air: impl Fn(SegmentKind) -> Atmosphere + Sync,
-) {
+) -> Vec<Option<Trimmed>> {
     let (limit, rate, _) = spec.bounds();
-    let Some(c) = plans.iter().position(|p| p.kind == SegmentKind::Cruise) else { return };
+    let mut trimmed: Vec<Option<Trimmed>> = plans.iter().map(|_| None).collect();
+    let Some(c) = plans.iter().position(|p| p.kind == SegmentKind::Cruise) else { return trimmed };
     // The cruise's pitch where each chain joins it: in the climb's air at the top of the climb,
     // in the descent's at its start (a route between vertiports at two elevations meets the
     // cruise over two grounds).
@@ -88,7 +104,9 @@ pub fn schedule(
         d.duration += spec.lead_s;
     }
     let (before, after) = plans.split_at_mut(c);
-    for (chain, start, end) in [(before, 0.0, top), (&mut after[1..], top_of_descent, 0.0)] {
+    let (early, late) = trimmed.split_at_mut(c);
+    for (chain, start, end, kept) in [(before, 0.0, top, early), (&mut after[1..], top_of_descent, 0.0, &mut late[1..])]
+    {
         if chain.is_empty() {
             continue;
         }
@@ -102,6 +120,21 @@ pub fn schedule(
             let i = starts.iter().rposition(|&s| s <= t).unwrap_or(0);
             (&chain[i], (t - starts[i]).min(chain[i].duration))
         };
+        // The instants a flight at fixed steps flies, in order: (segment, s into it, s into the
+        // chain, as the flight's schedule reads it). A segment of no duration is flown steady.
+        let flown: Vec<(usize, f64, f64)> = chain
+            .iter()
+            .zip(&starts)
+            .enumerate()
+            .filter(|(_, (p, _))| p.duration > 0.0)
+            .flat_map(|(s, (p, &offset))| fixed_instants(p.duration, resolution).map(move |t| (s, t, offset + t)))
+            .collect();
+        let sparse = ((h / 6.0 / resolution).floor() as usize).max(1);
+        let span = |i: usize| ((flown[i].2 / h) as usize).min(knots - 1);
+        // Each instant's last check, at the pitch flown there: a repair moves a few control
+        // points, and the instants that the others alone blend keep their pitch, and their check,
+        // from round to round and search to search.
+        let checked: RefCell<Vec<Option<Checked>>> = RefCell::new((0..flown.len()).map(|_| None).collect());
         // A control point's cost: the power at its peak of influence (the flown blend's trim is
         // checked after the search).
         let cost = |k: usize, j: usize| {
@@ -160,33 +193,24 @@ pub fn schedule(
         // path searched again. The blend is checked every `resolution` s within a knot's span
         // of a point that rides an edge (a pitch next to its own barred), and of an instant that
         // breaks; elsewhere every sixth of a span, where no edge is near. (the instants that
-        // break it, the control points)
-        let search = |idx: &[Vec<usize>], resolution: f64, every_other: bool| -> (usize, Vec<f64>) {
+        // break it, the control points). With `coarse`, only the sparse instants are checked,
+        // every round.
+        let search = |idx: &[Vec<usize>], coarse: bool| -> (usize, Vec<f64>) {
             let options = pitches(idx);
-            let mut cost_table = table(idx, every_other);
+            let mut cost_table = table(idx, coarse);
             let mut best: Option<(usize, Vec<f64>)> = None;
-            let instants = (duration / resolution).ceil() as usize;
-            let sparse = ((h / 6.0 / resolution).floor() as usize).max(1);
-            let span = |i: usize| (((i as f64 * resolution) / h) as usize).min(knots - 1);
-            // Each instant's last check, at the pitch flown there: a repair moves a few control
-            // points, and the instants that the others alone blend keep their pitch, and their
-            // check, from round to round.
-            let checked: Vec<Cell<Option<(u64, bool)>>> = vec![Cell::new(None); instants + 1];
+            let eligible = |i: usize| !coarse || i % sparse == 0;
             for _ in 0..REPAIRS {
                 let control = least_cost_path(&options, &cost_table, rate * h).unwrap_or_else(|| vec![start; knots]);
                 let trial = Schedule { spacing: h, control };
                 let breaks = |i: usize| {
-                    let t = (i as f64 * resolution).min(duration);
+                    let (s, local, t) = flown[i];
                     let pitch = trial.at(t).pitch;
-                    match checked[i].get() {
-                        Some((p, broken)) if p == pitch.to_bits() => broken,
-                        _ => {
-                            let (plan, local) = at(t);
-                            let broken = probe.breaks(plan, None, air(plan.kind), local, pitch);
-                            checked[i].set(Some((pitch.to_bits(), broken)));
-                            broken
-                        }
+                    let slot = &mut checked.borrow_mut()[i];
+                    if slot.as_ref().is_none_or(|c| c.pitch().to_bits() != pitch.to_bits()) {
+                        *slot = Some(probe.check(&chain[s], air(chain[s].kind), local, pitch));
                     }
+                    slot.as_ref().is_some_and(Checked::breaks)
                 };
                 let edge: Vec<bool> = (0..knots)
                     .map(|k| {
@@ -205,8 +229,9 @@ pub fn schedule(
                         edge[near].contains(&true) || hi - lo > cell * 1.5
                     })
                     .collect();
-                let mut broken: Vec<usize> =
-                    (0..=instants).filter(|&i| (i % sparse == 0 || dense[span(i)]) && breaks(i)).collect();
+                let mut broken: Vec<usize> = (0..flown.len())
+                    .filter(|&i| eligible(i) && (i % sparse == 0 || dense[span(i)]) && breaks(i))
+                    .collect();
                 // A sparse instant that breaks: its span and both neighbours, every `resolution`.
                 let mut more: Vec<usize> = broken
                     .iter()
@@ -217,7 +242,9 @@ pub fn schedule(
                 more.dedup();
                 for k in more {
                     dense[k] = true;
-                    broken.extend((0..=instants).filter(|&i| span(i) == k && i % sparse != 0 && breaks(i)));
+                    broken.extend(
+                        (0..flown.len()).filter(|&i| eligible(i) && span(i) == k && i % sparse != 0 && breaks(i)),
+                    );
                 }
                 let done = broken.is_empty();
                 if best.as_ref().is_none_or(|(n, _)| broken.len() < *n) {
@@ -245,24 +272,36 @@ pub fn schedule(
         let coarse: Vec<usize> = (0..n).filter(|&j| (j as isize - zero as isize).rem_euclid(STRIDE) == 0).collect();
         let coarse = vec![coarse; knots];
         // (its trim checked at a sixth of the knot spacing: it only steers the fine pass)
-        let (_, rough) = search(&coarse, resolution.max(h / 6.0), true);
+        let (_, rough) = search(&coarse, true);
         let near = |window: f64| -> Vec<Vec<usize>> {
             rough.iter().map(|&r| (0..n).filter(|&j| (fine_grid[j] - r).abs() <= window + 1e-12).collect()).collect()
         };
-        let (mut broken, mut control) = search(&near(0.6 * STRIDE as f64 * cell), resolution, false);
+        let (mut broken, mut control) = search(&near(0.6 * STRIDE as f64 * cell), false);
         // Wider, then everything, while the blend still breaks the trim somewhere.
         for window in [2.0 * STRIDE as f64 * cell, f64::INFINITY] {
             if broken == 0 {
                 break;
             }
-            let (b, c) = search(&near(window), resolution, false);
+            let (b, c) = search(&near(window), false);
             if b < broken {
                 (broken, control) = (b, c);
             }
         }
         let schedule = Arc::new(Schedule { spacing: h, control });
-        for (plan, &offset) in chain.iter_mut().zip(&starts) {
+        // The checks made at the schedule's pitch, for the flights.
+        let mut checks = checked.into_inner();
+        for (check, &(_, _, t)) in checks.iter_mut().zip(&flown) {
+            if check.as_ref().is_some_and(|c| c.pitch().to_bits() != schedule.at(t).pitch.to_bits()) {
+                *check = None;
+            }
+        }
+        let checks = Arc::new(checks);
+        for (s, ((plan, &offset), kept)) in chain.iter_mut().zip(&starts).zip(kept.iter_mut()).enumerate() {
             plan.attitude = Attitude::Scheduled { schedule: schedule.clone(), offset };
+            if let Some(first) = flown.iter().position(|f| f.0 == s) {
+                *kept = Some(Trimmed::new(resolution, checks.clone(), first));
+            }
         }
     }
+    trimmed
 }

@@ -1,7 +1,7 @@
 //! A whole mission for one aircraft: fly the segments, budget the energy, and get the range of
 //! Eq. 36, with the reserve of Table 1 (10 % of the main range, flown low). No I/O.
 
-use super::fly::{flag, fly_segment, Keep, SegmentResult, Stepping};
+use super::fly::{flag, fly_segment, fly_trimmed, Keep, SegmentResult, Stepping};
 use super::plan::{MissionParams, ReserveCruise, ReserveSpeed, SegmentPlan};
 use crate::catalog::Aircraft;
 use crate::physics::atmosphere::Atmosphere;
@@ -459,11 +459,14 @@ fn fly_mission(
     } else {
         Stepping::Fixed(params.dt_s)
     };
-    let plans = super::attitude::flown_plans(aircraft, params, mission, landing, settings.atmosphere);
+    let (plans, trimmed) =
+        super::attitude::flown_plans_trimmed(aircraft, params, mission, landing, settings.atmosphere);
     let segments: Vec<SegmentResult> = plans
         .par_iter()
-        .map(|plan| {
-            fly_segment(aircraft, plan, params.air_for(settings.atmosphere, mission, plan.kind), stepping, keep)
+        .zip(trimmed)
+        .map(|(plan, trimmed)| {
+            let air = params.air_for(settings.atmosphere, mission, plan.kind);
+            fly_trimmed(aircraft, plan, air, stepping, keep, trimmed)
         })
         .collect();
     let noncruise = segments.iter().filter(|s| s.kind != SegmentKind::Cruise).map(|s| s.energy).sum::<f64>() / eta;

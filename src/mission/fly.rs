@@ -11,6 +11,7 @@ use crate::physics::trim::{Allocator, Mode, Role, Trim};
 use crate::physics::wing::{Flow, WingState};
 use crate::physics::G;
 use crate::vocab::SegmentKind;
+use std::sync::Arc;
 
 /// Step flags (a bit set).
 pub mod flag {
@@ -352,18 +353,63 @@ impl<'a> Probe<'a> {
             .then(|| (s.trim.pitch, self.held_of(atmosphere, &s)))
     }
 
-    /// Whether the trim `t` s into `plan` held at `pitch` leaves force unbalanced or a rotor past
-    /// its thrust (the limits a trim alone sees; no rotor power is computed).
-    pub fn breaks(
-        &self,
-        plan: &SegmentPlan,
-        at: Option<&Allocator>,
-        atmosphere: Atmosphere,
-        t: f64,
-        pitch: f64,
-    ) -> bool {
-        self.held(plan, at, atmosphere, t, pitch).flags & flag::FAILING != 0
+    /// The trim `t` s into `plan` held at `pitch`, checked for the limits a trim alone sees
+    /// (force left unbalanced, a rotor past its thrust; no rotor power is computed). Made as a
+    /// flight under a schedule through that pitch makes it, so a flight at fixed steps can take
+    /// it as its own (`Trimmed`).
+    pub fn check(&self, plan: &SegmentPlan, atmosphere: Atmosphere, t: f64, pitch: f64) -> Checked {
+        Checked(self.held(plan, None, atmosphere, t, pitch))
     }
+}
+
+/// A trim checked by `Probe::check`.
+pub struct Checked(Step);
+
+impl Checked {
+    /// Whether it leaves force unbalanced or a rotor past its thrust.
+    pub fn breaks(&self) -> bool {
+        self.0.flags & flag::FAILING != 0
+    }
+
+    /// The pitch it was made at, rad.
+    pub fn pitch(&self) -> f64 {
+        self.0.trim.pitch
+    }
+}
+
+/// A segment's steps already trimmed at its fixed instants (`fixed_instants`, every `dt` s)
+/// where a pitch schedule's search checked them at the schedule's pitch, for the aircraft and the
+/// air the segment is flown in: the flight at those steps trims only the others. The checks are
+/// its chain's, shared by the chain's segments (a step is some 350 bytes: not copied).
+pub struct Trimmed {
+    dt: f64,
+    checks: Arc<Vec<Option<Checked>>>,
+    first: usize,
+}
+
+impl Trimmed {
+    /// The segment's instants are `checks[first..]`, in order; each a check at the pitch the
+    /// segment's schedule flies there, or none.
+    pub fn new(dt: f64, checks: Arc<Vec<Option<Checked>>>, first: usize) -> Self {
+        Trimmed { dt, checks, first }
+    }
+
+    /// How many of the chain's instants hold a step (the segment's and its chain's others').
+    pub fn held(&self) -> usize {
+        self.checks.iter().filter(|c| c.is_some()).count()
+    }
+}
+
+/// How many steps a segment of `duration` s takes at fixed steps of `dt` s.
+fn fixed_count(duration: f64, dt: f64) -> usize {
+    (duration / dt - 1e-9).ceil().max(1.0) as usize
+}
+
+/// The instants a segment of `duration` s is flown at in fixed steps of `dt` s, from its start:
+/// every `dt` s, the last at its end.
+pub fn fixed_instants(duration: f64, dt: f64) -> impl Iterator<Item = f64> {
+    let n = fixed_count(duration, dt);
+    (0..=n).map(move |i| if i == n { duration } else { i as f64 * dt })
 }
 
 /// A step held at a chosen pitch (`Probe::held_step`).
@@ -584,6 +630,19 @@ pub fn fly_segment(
     stepping: Stepping,
     keep: Keep,
 ) -> SegmentResult {
+    fly_trimmed(aircraft, plan, atmosphere, stepping, keep, None)
+}
+
+/// `fly_segment`, with the steps a pitch schedule's search already trimmed for this aircraft in
+/// this air (used at fixed steps of their `dt`; they make the same steps the flight would).
+pub fn fly_trimmed(
+    aircraft: &Aircraft,
+    plan: &SegmentPlan,
+    atmosphere: Atmosphere,
+    stepping: Stepping,
+    keep: Keep,
+    trimmed: Option<Trimmed>,
+) -> SegmentResult {
     let modes = modes(aircraft, &plan.attitude);
     if plan.kind == SegmentKind::Cruise || plan.duration <= 0.0 {
         return steady(aircraft, plan, &modes, atmosphere);
@@ -598,7 +657,7 @@ pub fn fly_segment(
     };
     let flight = Flight { aircraft, plan, modes: &modes, allocator: allocator.as_ref(), atmosphere };
     match stepping {
-        Stepping::Fixed(dt) => flight.fixed(dt, keep),
+        Stepping::Fixed(dt) => flight.fixed(dt, keep, trimmed),
         Stepping::Tolerance(tol) => flight.to_tolerance(tol, keep != Keep::Totals),
     }
 }
@@ -617,26 +676,34 @@ impl Flight<'_> {
         step(self.aircraft, self.plan, &self.plan.attitude, self.modes, self.allocator, self.atmosphere, t, guess)
     }
 
-    /// Every `dt` s; energy and distance trapezoidal, the energy's error by Richardson's
-    /// estimate from the same steps taken two at a time.
-    fn fixed(&self, dt: f64, keep: Keep) -> SegmentResult {
+    /// Every `dt` s (taking the steps `trimmed` holds); energy and distance trapezoidal, the
+    /// energy's error by Richardson's estimate from the same steps taken two at a time.
+    fn fixed(&self, dt: f64, keep: Keep, trimmed: Option<Trimmed>) -> SegmentResult {
+        let n = fixed_count(self.plan.duration, dt);
+        match trimmed.filter(|tr| tr.dt == dt && tr.checks.len() > tr.first + n) {
+            Some(tr) => self.fixed_taking(dt, keep, |i| tr.checks[tr.first + i].as_ref().map(|c| &c.0)),
+            None => self.fixed_taking(dt, keep, |_| None),
+        }
+    }
+
+    /// `fixed`, taking the `i`-th step from `trimmed(i)` where it has one (a generic, so that a
+    /// flight without any is the plain loop).
+    fn fixed_taking<'s>(&self, dt: f64, keep: Keep, trimmed: impl Fn(usize) -> Option<&'s Step>) -> SegmentResult {
         let (aircraft, plan) = (self.aircraft, self.plan);
-        let n = (plan.duration / dt - 1e-9).ceil().max(1.0) as usize;
+        let n = fixed_count(plan.duration, dt);
         let mut trace = empty_trace(aircraft, if keep == Keep::Totals { 0 } else { n + 1 });
         let (mut x, mut energy, mut tally) = (0.0, 0.0, Tally::default());
         let mut prev: Option<(f64, f64, f64)> = None; // (t, vx, power)
-        let mut guess = 0.0;
+        let guess = std::cell::Cell::new(0.0);
         // The trapezoidal energy over every second step, for Richardson's error estimate.
         let (mut coarse, mut even): (f64, Option<(f64, f64)>) = (0.0, None);
-        for i in 0..=n {
-            let t = if i == n { plan.duration } else { i as f64 * dt };
-            let s = self.step(t, guess);
-            guess = s.trim.pitch;
+        let mut take = |i: usize, t: f64, s: &Step| {
+            guess.set(s.trim.pitch);
             if let Some((t0, vx0, _)) = prev {
                 x += 0.5 * (vx0 + s.vx) * (t - t0); // Eq. 18, trapezoidal
             }
             let kept = (keep != Keep::Totals).then_some(&mut trace);
-            let (p, f, _) = record(aircraft, self.modes, self.atmosphere, &s, x, kept, keep == Keep::Everything);
+            let (p, f, _) = record(aircraft, self.modes, self.atmosphere, s, x, kept, keep == Keep::Everything);
             if let Some((t0, _, p0)) = prev {
                 energy += 0.5 * (p0 + p) * (t - t0);
             }
@@ -648,6 +715,13 @@ impl Flight<'_> {
             }
             tally.add(t, prev.map_or(0.0, |(t0, _, _)| t - t0), p, f);
             prev = Some((t, s.vx, p));
+        };
+        for (i, t) in fixed_instants(plan.duration, dt).enumerate() {
+            // (a step is taken by reference where it was made: it is some 350 bytes)
+            match trimmed(i) {
+                Some(s) => take(i, t, s),
+                None => take(i, t, &self.step(t, guess.get())),
+            }
         }
         // Trapezoid error goes as h^2: E - E_h ~ (E_h - E_2h) / 3.
         let integrals = Integrals { energy, distance: x, energy_error: (energy - coarse).abs() / 3.0 };
