@@ -161,7 +161,7 @@ impl Layout {
         for c in &cols[..n] {
             m += c.effect * c.effect.transpose() * c.weight;
         }
-        Allocator { layout: self, n, cols, pitch, cholesky: m.cholesky() }
+        Allocator { layout: self, n, cols, pitch, sin_cos: pitch.sin_cos(), cholesky: m.cholesky() }
     }
 
     /// The general allocation: clamp negative lift thrust and re-solve until none is left.
@@ -183,11 +183,18 @@ impl Layout {
                 None => break,
             }
         }
-        self.assemble(&cols[..n], &u, pitch, &f, clamped)
+        self.assemble(&cols[..n], &u, (pitch, pitch.sin_cos()), &f, clamped)
     }
 
-    fn assemble(&self, cols: &[Column], u: &[f64], pitch: f64, f: &Vector3<f64>, clamped: Vec<usize>) -> Trim {
-        let (s, c) = pitch.sin_cos();
+    /// The trim of thrusts `u` along `cols` at `pitch`, given with its (sine, cosine).
+    fn assemble(
+        &self,
+        cols: &[Column],
+        u: &[f64],
+        (pitch, (s, c)): (f64, (f64, f64)),
+        f: &Vector3<f64>,
+        clamped: Vec<usize>,
+    ) -> Trim {
         let mut thrust: SmallVec<[GroupThrust; 4]> = smallvec![GroupThrust::default(); self.groups.len()];
         let mut total = Vector3::zeros();
         for (col, &uj) in cols.iter().zip(u) {
@@ -290,6 +297,8 @@ pub struct Allocator<'a> {
     n: usize,
     cols: [Column; MAX_UNKNOWNS],
     pitch: f64,
+    /// The factored pitch's (sine, cosine).
+    sin_cos: (f64, f64),
     cholesky: Option<nalgebra::Cholesky<f64, nalgebra::U3>>,
 }
 
@@ -297,11 +306,12 @@ impl Allocator<'_> {
     /// Allocates `required` = (F_x, F_z, M): the factored solve when no lift rotor would pull
     /// down, otherwise the general clamp-and-re-solve.
     pub fn trim(&self, required: [f64; 3]) -> Trim {
-        self.solve(required, self.pitch)
+        self.solve(required, (self.pitch, self.sin_cos))
     }
 
-    /// `trim` of `required` in the factored axes, its thrusts given in inertial axes at `pitch`.
-    fn solve(&self, required: [f64; 3], pitch: f64) -> Trim {
+    /// `trim` of `required` in the factored axes, its thrusts given in inertial axes at `pitch`
+    /// (with its sine and cosine).
+    fn solve(&self, required: [f64; 3], pitch: (f64, (f64, f64))) -> Trim {
         let layout = self.layout;
         if let Some(ch) = &self.cholesky {
             let f = Vector3::new(required[0], required[1], required[2] / layout.arm);
@@ -317,7 +327,7 @@ impl Allocator<'_> {
                 return layout.assemble(&self.cols[..self.n], &u, pitch, &f, Vec::new());
             }
         }
-        layout.trim_with(self.n, self.cols, pitch, required)
+        layout.trim_with(self.n, self.cols, pitch.0, required)
     }
 
     /// Allocates `required` at any attitude `pitch`: the force rows there are those at the
@@ -331,7 +341,9 @@ impl Allocator<'_> {
         }
         let (s, c) = turn.sin_cos();
         let turned = [required[0] * c + required[1] * s, -required[0] * s + required[1] * c, required[2]];
-        let mut t = self.solve(turned, pitch);
+        // (factored at level, the turn is the pitch: its sine and cosine serve both)
+        let at = if self.pitch == 0.0 { (s, c) } else { pitch.sin_cos() };
+        let mut t = self.solve(turned, (pitch, at));
         let [rx, rz, m] = t.residual;
         t.residual = [rx * c - rz * s, rx * s + rz * c, m];
         t
