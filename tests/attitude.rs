@@ -199,7 +199,7 @@ fn the_solved_climb_is_within_1_percent_of_the_least_energy_a_brute_force_search
     for id in ["alia-250-like", "s4-like", "vx4-like"] {
         let a = load(id);
         let mut plans = p.plan(Mission::Main, a.landing);
-        schedule(&a, &spec, p.dt_s, &mut plans, |_| Atmosphere::PAPER);
+        schedule(&a, &spec, p.dt_s, false, &mut plans, |_| Atmosphere::PAPER);
         let chain = &plans[..2];
         let duration: f64 = chain.iter().map(|s| s.duration).sum();
         let probe = Probe::new(&a);
@@ -354,7 +354,7 @@ fn a_flight_taking_the_searchs_trims_flies_the_steps_it_would_have_trimmed_itsel
     let fleet = ["alia-250-like", "s4-like", "vx4-like", "generic-tilt"].map(|id| (id, load(id)));
     for (id, a) in fleet.iter().map(|(id, a)| (*id, a)).chain([("vx4-like held to 4 kN", &held_to_4_kn)]) {
         for mission in [Mission::Main, Mission::Reserve] {
-            let (plans, trimmed) = flown_plans_trimmed(a, &p, mission, a.landing, Atmosphere::PAPER);
+            let (plans, trimmed) = flown_plans_trimmed(a, &p, mission, a.landing, Atmosphere::PAPER, true);
             let mut taken = 0;
             for (plan, trimmed) in plans.iter().zip(trimmed) {
                 let air = p.air_for(Atmosphere::PAPER, mission, plan.kind);

@@ -92,7 +92,7 @@ fn solved_a_lost_pusher_in_the_hover_is_taken_by_the_pitch_the_horizontal_force_
     assert_eq!(solved.infeasible_steps, 0, "every step re-pitched: {}", solved.reason);
     // The force the intact pusher carries in the solved hover climb (whose pitch is held 0 there).
     let mut plans = params.plan(Mission::Main, Landing::NonVertical);
-    schedule(&a, &params.attitude, params.dt_s, &mut plans, |_| Atmosphere::PAPER);
+    schedule(&a, &params.attitude, params.dt_s, false, &mut plans, |_| Atmosphere::PAPER);
     let hover = plans.iter().find(|s| s.kind == SegmentKind::HoverClimb).unwrap();
     let intact = fly_segment(&a, hover, Atmosphere::PAPER, Stepping::Fixed(0.1), Keep::Everything);
     let force = intact.trace.groups[pusher].thrust.iter().fold(0.0f64, |m, &f| m.max(f.abs()));

@@ -17,7 +17,7 @@ use super::plan::{Attitude, SegmentPlan};
 use crate::physics::atmosphere::Atmosphere;
 use crate::vocab::SegmentKind;
 use rayon::prelude::*;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::sync::Arc;
 
 /// What it costs to hold a step beyond a limit, W: more than any step within them draws.
@@ -38,21 +38,23 @@ pub fn flown_plans(
     landing: crate::vocab::Landing,
     departure: Atmosphere,
 ) -> Vec<SegmentPlan> {
-    flown_plans_trimmed(aircraft, params, mission, landing, departure).0
+    flown_plans_trimmed(aircraft, params, mission, landing, departure, false).0
 }
 
-/// `flown_plans`, with the steps the schedule's search trimmed at each segment's fixed instants
-/// of `params.dt_s` (`schedule`), for `aircraft` in that air.
+/// `flown_plans`, with (`keep`) the steps the schedule's search trimmed at each segment's fixed
+/// instants of `params.dt_s` (`schedule`), for `aircraft` in that air.
 pub fn flown_plans_trimmed(
     aircraft: &crate::catalog::Aircraft,
     params: &super::plan::MissionParams,
     mission: crate::vocab::Mission,
     landing: crate::vocab::Landing,
     departure: Atmosphere,
+    keep: bool,
 ) -> (Vec<SegmentPlan>, Vec<Option<Trimmed>>) {
     let mut plans = params.plan(mission, landing);
     let trimmed = if params.attitude.law == super::pitch::Law::Solved {
-        schedule(aircraft, &params.attitude, params.dt_s, &mut plans, |kind| params.air_for(departure, mission, kind))
+        let air = |kind| params.air_for(departure, mission, kind);
+        schedule(aircraft, &params.attitude, params.dt_s, keep, &mut plans, air)
     } else {
         plans.iter().map(|_| None).collect()
     };
@@ -65,11 +67,13 @@ pub fn flown_plans_trimmed(
 /// cruise keeps its solved pitch, which the chains join at rest. The flown schedule's trim is
 /// checked at the instants a flight at fixed `resolution` s steps flies (`fixed_instants`): at
 /// each near an edge, a moving pitch or a break, and every sixth of a knot spacing elsewhere.
-/// Returns, per plan, the steps so checked at the schedule's pitch (`Trimmed`).
+/// Returns, per plan, the steps so checked at the schedule's pitch (`Trimmed`), with `keep`
+/// (for a flight at fixed `resolution` s steps: kept, they cost memory and copying).
 pub fn schedule(
     aircraft: &crate::catalog::Aircraft,
     spec: &AttitudeSpec,
     resolution: f64,
+    keep: bool,
     plans: &mut [SegmentPlan],
     air: impl Fn(SegmentKind) -> Atmosphere + Sync,
 ) -> Vec<Option<Trimmed>> {
@@ -131,10 +135,13 @@ pub fn schedule(
             .collect();
         let sparse = ((h / 6.0 / resolution).floor() as usize).max(1);
         let span = |i: usize| ((flown[i].2 / h) as usize).min(knots - 1);
-        // Each instant's last check, at the pitch flown there: a repair moves a few control
-        // points, and the instants that the others alone blend keep their pitch, and their check,
-        // from round to round and search to search.
-        let checked: RefCell<Vec<Option<Checked>>> = RefCell::new((0..flown.len()).map(|_| None).collect());
+        // Each instant's last check, at the pitch flown there (its bits, whether it breaks): a
+        // repair moves a few control points, and the instants that the others alone blend keep
+        // their pitch, and their check, from round to round and search to search. With `keep`,
+        // the check's step too.
+        let checked: Vec<Cell<Option<(u64, bool)>>> = vec![Cell::new(None); flown.len()];
+        let steps: RefCell<Vec<Option<Checked>>> =
+            RefCell::new(if keep { (0..flown.len()).map(|_| None).collect() } else { Vec::new() });
         // A control point's cost: the power at its peak of influence (the flown blend's trim is
         // checked after the search).
         let cost = |k: usize, j: usize| {
@@ -206,11 +213,18 @@ pub fn schedule(
                 let breaks = |i: usize| {
                     let (s, local, t) = flown[i];
                     let pitch = trial.at(t).pitch;
-                    let slot = &mut checked.borrow_mut()[i];
-                    if slot.as_ref().is_none_or(|c| c.pitch().to_bits() != pitch.to_bits()) {
-                        *slot = Some(probe.check(&chain[s], air(chain[s].kind), local, pitch));
+                    match checked[i].get() {
+                        Some((p, broken)) if p == pitch.to_bits() => broken,
+                        _ => {
+                            let check = probe.check(&chain[s], air(chain[s].kind), local, pitch);
+                            let broken = check.breaks();
+                            checked[i].set(Some((pitch.to_bits(), broken)));
+                            if keep {
+                                steps.borrow_mut()[i] = Some(check);
+                            }
+                            broken
+                        }
                     }
-                    slot.as_ref().is_some_and(Checked::breaks)
                 };
                 let edge: Vec<bool> = (0..knots)
                     .map(|k| {
@@ -289,7 +303,7 @@ pub fn schedule(
         }
         let schedule = Arc::new(Schedule { spacing: h, control });
         // The checks made at the schedule's pitch, for the flights.
-        let mut checks = checked.into_inner();
+        let mut checks = steps.into_inner();
         for (check, &(_, _, t)) in checks.iter_mut().zip(&flown) {
             if check.as_ref().is_some_and(|c| c.pitch().to_bits() != schedule.at(t).pitch.to_bits()) {
                 *check = None;
@@ -298,7 +312,7 @@ pub fn schedule(
         let checks = Arc::new(checks);
         for (s, ((plan, &offset), kept)) in chain.iter_mut().zip(&starts).zip(kept.iter_mut()).enumerate() {
             plan.attitude = Attitude::Scheduled { schedule: schedule.clone(), offset };
-            if let Some(first) = flown.iter().position(|f| f.0 == s) {
+            if let Some(first) = flown.iter().position(|f| f.0 == s).filter(|_| keep) {
                 *kept = Some(Trimmed::new(resolution, checks.clone(), first));
             }
         }

@@ -459,8 +459,10 @@ fn fly_mission(
     } else {
         Stepping::Fixed(params.dt_s)
     };
+    // (the search's trims kept for a flight at its fixed steps)
+    let kept = matches!(stepping, Stepping::Fixed(_));
     let (plans, trimmed) =
-        super::attitude::flown_plans_trimmed(aircraft, params, mission, landing, settings.atmosphere);
+        super::attitude::flown_plans_trimmed(aircraft, params, mission, landing, settings.atmosphere, kept);
     let segments: Vec<SegmentResult> = plans
         .par_iter()
         .zip(trimmed)

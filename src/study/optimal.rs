@@ -238,7 +238,7 @@ fn fly_transition(
                 Transition::Climb => &mut plans[..=c],
                 Transition::Descent => &mut plans[c..],
             };
-            crate::mission::attitude::schedule(aircraft, &params.attitude, params.dt_s, chain, |kind| {
+            crate::mission::attitude::schedule(aircraft, &params.attitude, params.dt_s, false, chain, |kind| {
                 params.air_for(settings.atmosphere, mission, kind)
             });
         }
