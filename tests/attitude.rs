@@ -2,7 +2,8 @@
 //! trim variable. A lift+cruise aircraft whose level descent cannot trim flies solved; the solved
 //! schedule's energy against a brute-force dynamic programme over a finer pitch grid; the pitch
 //! rate and acceleration bounds at every step and join of the reference fleet; pitch and shaft
-//! histories that converge as the step shrinks.
+//! histories that converge as the step shrinks; the search's trims, taken by the flight, the
+//! steps it would have trimmed itself.
 
 use evtol_mission::catalog::{self, Aircraft};
 use evtol_mission::mission::evaluate::{evaluate, MissionResult, Settings, Status};
