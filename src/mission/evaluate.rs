@@ -460,9 +460,9 @@ fn fly_mission(
         Stepping::Fixed(params.dt_s)
     };
     // (the search's trims kept for a flight at its fixed steps)
-    let kept = matches!(stepping, Stepping::Fixed(_));
+    let takes_trims = matches!(stepping, Stepping::Fixed(_));
     let (plans, trimmed) =
-        super::attitude::flown_plans_trimmed(aircraft, params, mission, landing, settings.atmosphere, kept);
+        super::attitude::flown_plans_trimmed(aircraft, params, mission, landing, settings.atmosphere, takes_trims);
     let segments: Vec<SegmentResult> = plans
         .par_iter()
         .zip(trimmed)

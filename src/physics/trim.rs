@@ -164,8 +164,15 @@ impl Layout {
         Allocator { layout: self, n, cols, pitch, sin_cos: pitch.sin_cos(), cholesky: m.cholesky() }
     }
 
-    /// The general allocation: clamp negative lift thrust and re-solve until none is left.
-    fn trim_with(&self, n: usize, mut cols: [Column; MAX_UNKNOWNS], pitch: f64, required: [f64; 3]) -> Trim {
+    /// The general allocation: clamp negative lift thrust and re-solve until none is left (at
+    /// `pitch`, given with its sine and cosine).
+    fn trim_with(
+        &self,
+        n: usize,
+        mut cols: [Column; MAX_UNKNOWNS],
+        pitch: (f64, (f64, f64)),
+        required: [f64; 3],
+    ) -> Trim {
         let f = Vector3::new(required[0], required[1], required[2] / self.arm);
         let mut clamped = Vec::new();
         let mut u = [0.0; MAX_UNKNOWNS];
@@ -183,7 +190,7 @@ impl Layout {
                 None => break,
             }
         }
-        self.assemble(&cols[..n], &u, (pitch, pitch.sin_cos()), &f, clamped)
+        self.assemble(&cols[..n], &u, pitch, &f, clamped)
     }
 
     /// The trim of thrusts `u` along `cols` at `pitch`, given with its (sine, cosine).
@@ -327,7 +334,7 @@ impl Allocator<'_> {
                 return layout.assemble(&self.cols[..self.n], &u, pitch, &f, Vec::new());
             }
         }
-        layout.trim_with(self.n, self.cols, pitch.0, required)
+        layout.trim_with(self.n, self.cols, pitch, required)
     }
 
     /// Allocates `required` at any attitude `pitch`: the force rows there are those at the
