@@ -12,7 +12,7 @@
 //! starts with a few seconds of the cruise (`lead_s`) in which to pitch over.
 
 use super::fly::{fixed_instants, fly_segment, Checked, Keep, Probe, Stepping, Trimmed};
-use super::pitch::{grid as grid_of, least_cost_path, AttitudeSpec, Schedule};
+use super::pitch::{grid as grid_of, least_cost_path, AttitudeSpec, Blend, Schedule};
 use super::plan::{Attitude, SegmentPlan};
 use crate::physics::atmosphere::Atmosphere;
 use crate::vocab::SegmentKind;
@@ -133,6 +133,8 @@ pub fn schedule(
             .filter(|(_, (p, _))| p.duration > 0.0)
             .flat_map(|(s, (p, &offset))| fixed_instants(p.duration, resolution).map(move |t| (s, t, offset + t)))
             .collect();
+        // Where each falls on the spline, whatever its control points.
+        let blends: Vec<Blend> = flown.iter().map(|f| Blend::new(h, knots, f.2)).collect();
         let sparse = ((h / 6.0 / resolution).floor() as usize).max(1);
         let span = |i: usize| ((flown[i].2 / h) as usize).min(knots - 1);
         // Each instant's last check, at the pitch flown there (its bits, whether it breaks): a
@@ -165,19 +167,32 @@ pub fn schedule(
                 .collect()
         };
         // The cost of every option; with `every_other`, priced at the even knots only and the odd
-        // ones' the mean of their neighbours' (a knot's options are its neighbours').
-        let table = |idx: &[Vec<usize>], every_other: bool| -> Vec<Vec<f64>> {
+        // ones' the mean of their neighbours' (a knot's options are its neighbours'). `prices`
+        // holds every price made, knot by knot over the fine grid (NaN where none is): a pass
+        // prices again none that an earlier one made.
+        let n = fine_grid.len();
+        let table = |idx: &[Vec<usize>], every_other: bool, prices: &mut [f64]| -> Vec<Vec<f64>> {
             // (the first and last inner knots priced: a neighbour there is a fixed end)
             let priced = |k: usize| !every_other || k % 2 == 0 || k <= 1 || k + 2 >= knots;
+            let known = &*prices;
+            let price = |k: usize, j: usize| match known[k * n + j] {
+                p if p.is_nan() => cost(k, j),
+                p => p,
+            };
             let mut rows: Vec<Vec<f64>> = (0..knots)
                 .into_par_iter()
                 .map(|k| match k {
                     0 => vec![0.0], // the fixed ends: the same for every path
                     k if k + 1 == knots => vec![0.0],
                     k if !priced(k) => Vec::new(),
-                    _ => idx[k].iter().map(|&j| cost(k, j)).collect(),
+                    _ => idx[k].iter().map(|&j| price(k, j)).collect(),
                 })
                 .collect();
+            for k in (1..knots - 1).filter(|&k| priced(k)) {
+                for (&j, &p) in idx[k].iter().zip(&rows[k]) {
+                    prices[k * n + j] = p;
+                }
+            }
             for k in (1..knots - 1).filter(|&k| !priced(k)) {
                 let mean = |j: usize| {
                     // (a fixed end is no neighbour: its row is a placeholder)
@@ -202,17 +217,16 @@ pub fn schedule(
         // breaks; elsewhere every sixth of a span, where no edge is near. (the instants that
         // break it, the control points). With `coarse`, only the sparse instants are checked,
         // every round.
-        let search = |idx: &[Vec<usize>], coarse: bool| -> (usize, Vec<f64>) {
+        let search = |idx: &[Vec<usize>], coarse: bool, prices: &mut [f64]| -> (usize, Vec<f64>) {
             let options = pitches(idx);
-            let mut cost_table = table(idx, coarse);
+            let mut cost_table = table(idx, coarse, prices);
             let mut best: Option<(usize, Vec<f64>)> = None;
             let eligible = |i: usize| !coarse || i % sparse == 0;
             for _ in 0..REPAIRS {
                 let control = least_cost_path(&options, &cost_table, rate * h).unwrap_or_else(|| vec![start; knots]);
-                let trial = Schedule { spacing: h, control };
                 let breaks = |i: usize| {
-                    let (s, local, t) = flown[i];
-                    let pitch = trial.at(t).pitch;
+                    let (s, local, _) = flown[i];
+                    let pitch = blends[i].pitch(&control);
                     match checked[i].get() {
                         Some((p, broken)) if p == pitch.to_bits() => broken,
                         _ => {
@@ -228,12 +242,12 @@ pub fn schedule(
                 };
                 let edge: Vec<bool> = (0..knots)
                     .map(|k| {
-                        let Some(i) = options[k].iter().position(|&g| g == trial.control[k]) else { return false };
+                        let Some(i) = options[k].iter().position(|&g| g == control[k]) else { return false };
                         [i.wrapping_sub(1), i + 1].iter().any(|&m| cost_table[k].get(m).is_some_and(|&c| c >= BROKEN))
                     })
                     .collect();
                 // (a span whose points move more than a cell sweeps pitches no edge was sought at)
-                let c = &trial.control;
+                let c = &control;
                 let mut dense: Vec<bool> = (0..knots)
                     .map(|k| {
                         let near = k.saturating_sub(1)..=(k + 1).min(knots - 1);
@@ -262,7 +276,7 @@ pub fn schedule(
                 }
                 let done = broken.is_empty();
                 if best.as_ref().is_none_or(|(n, _)| broken.len() < *n) {
-                    best = Some((broken.len(), trial.control.clone()));
+                    best = Some((broken.len(), control.clone()));
                 }
                 if done {
                     break;
@@ -272,7 +286,7 @@ pub fn schedule(
                     if k == 0 || k + 1 == knots {
                         continue;
                     }
-                    if let Some(j) = options[k].iter().position(|&g| g == trial.control[k]) {
+                    if let Some(j) = options[k].iter().position(|&g| g == control[k]) {
                         cost_table[k][j] += BROKEN;
                     }
                 }
@@ -281,22 +295,22 @@ pub fn schedule(
         };
         // Coarse first (every STRIDE-th pitch of the grid, 0 among them; repaired like the
         // rest), then the fine grid near the coarse path, wider where that cannot keep the trim.
-        let n = fine_grid.len();
+        let mut prices = vec![f64::NAN; knots * n];
         let zero = n / 2;
         let coarse: Vec<usize> = (0..n).filter(|&j| (j as isize - zero as isize).rem_euclid(STRIDE) == 0).collect();
         let coarse = vec![coarse; knots];
         // (its trim checked at a sixth of the knot spacing: it only steers the fine pass)
-        let (_, rough) = search(&coarse, true);
+        let (_, rough) = search(&coarse, true, &mut prices);
         let near = |window: f64| -> Vec<Vec<usize>> {
             rough.iter().map(|&r| (0..n).filter(|&j| (fine_grid[j] - r).abs() <= window + 1e-12).collect()).collect()
         };
-        let (mut broken, mut control) = search(&near(0.6 * STRIDE as f64 * cell), false);
+        let (mut broken, mut control) = search(&near(0.6 * STRIDE as f64 * cell), false, &mut prices);
         // Wider, then everything, while the blend still breaks the trim somewhere.
         for window in [2.0 * STRIDE as f64 * cell, f64::INFINITY] {
             if broken == 0 {
                 break;
             }
-            let (b, c) = search(&near(window), false);
+            let (b, c) = search(&near(window), false, &mut prices);
             if b < broken {
                 (broken, control) = (b, c);
             }
@@ -304,8 +318,8 @@ pub fn schedule(
         let schedule = Arc::new(Schedule { spacing: h, control });
         // The checks made at the schedule's pitch, for the flights.
         let mut checks = steps.into_inner();
-        for (check, &(_, _, t)) in checks.iter_mut().zip(&flown) {
-            if check.as_ref().is_some_and(|c| c.pitch().to_bits() != schedule.at(t).pitch.to_bits()) {
+        for (check, blend) in checks.iter_mut().zip(&blends) {
+            if check.as_ref().is_some_and(|c| c.pitch().to_bits() != blend.pitch(&schedule.control).to_bits()) {
                 *check = None;
             }
         }

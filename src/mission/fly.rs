@@ -232,7 +232,7 @@ fn step(
     let flow = Flow::new(va, vz);
     // The pitch where the attitude sets it.
     let held = match attitude {
-        &Attitude::Scheduled { ref schedule, offset } => Some(schedule.at(offset + t).pitch),
+        &Attitude::Scheduled { ref schedule, offset } => Some(schedule.pitch_at(offset + t)),
         &Attitude::Fixed(p) => Some(p),
         // Along the flight path (level when at rest), never steeper nose-down than `floor`.
         &Attitude::FlightPath { floor } => Some(flow.gamma.max(floor)),

@@ -119,24 +119,64 @@ pub struct PitchState {
     pub accel: f64,
 }
 
+/// Where an instant falls on a schedule's spline: the span's first control point (the pitch
+/// blends points `i - 1`, `i` and `i + 1`, an end's repeated), its fraction of the span, and the
+/// three points' weights (the quadratic B-spline's basis there). It depends on the instant, the
+/// spacing and the number of points only: a search that moves the points keeps its blends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Blend {
+    i: usize,
+    u: f64,
+    w: [f64; 3],
+}
+
+impl Blend {
+    /// `t` s into a chain of `n` control points `spacing` s apart (clamped to it).
+    pub fn new(spacing: f64, n: usize, t: f64) -> Self {
+        let s = (t / spacing).clamp(0.0, n as f64);
+        // (`s` is not negative: truncation is its floor)
+        let i = (s as usize).min(n - 1);
+        let u = s - i as f64;
+        Blend { i, u, w: [0.5 * (1.0 - u) * (1.0 - u), 0.5 + u - u * u, 0.5 * u * u] }
+    }
+
+    /// The three control points blended: before, at and after the span's start.
+    fn points(&self, c: &[f64]) -> (f64, f64, f64) {
+        let last = c.len() - 1;
+        (c[self.i.saturating_sub(1)], c[self.i], c[(self.i + 1).min(last)])
+    }
+
+    /// The pitch the blend gives `control`, rad.
+    pub fn pitch(&self, control: &[f64]) -> f64 {
+        let (a, b, d) = self.points(control);
+        self.w[0] * a + self.w[1] * b + self.w[2] * d
+    }
+}
+
 impl Schedule {
     /// The chain's duration, s: a span per control point.
     pub fn duration(&self) -> f64 {
         self.spacing * self.control.len() as f64
     }
 
-    /// The pitch at `t` s into the chain (clamped to it).
+    /// The blend at `t` s into the chain.
+    pub fn blend(&self, t: f64) -> Blend {
+        Blend::new(self.spacing, self.control.len(), t)
+    }
+
+    /// The pitch at `t` s into the chain (clamped to it), rad.
+    pub fn pitch_at(&self, t: f64) -> f64 {
+        self.blend(t).pitch(&self.control)
+    }
+
+    /// The pitch, its rate and its acceleration at `t` s into the chain (clamped to it).
     pub fn at(&self, t: f64) -> PitchState {
-        let c = &self.control;
-        let n = c.len();
         let h = self.spacing;
-        let s = (t / h).clamp(0.0, n as f64);
-        let i = (s.floor() as usize).min(n - 1);
-        let u = s - i as f64;
-        let p = |j: isize| c[j.clamp(0, n as isize - 1) as usize];
-        let (a, b, d) = (p(i as isize - 1), p(i as isize), p(i as isize + 1));
+        let blend = self.blend(t);
+        let (a, b, d) = blend.points(&self.control);
+        let u = blend.u;
         PitchState {
-            pitch: 0.5 * (1.0 - u) * (1.0 - u) * a + (0.5 + u - u * u) * b + 0.5 * u * u * d,
+            pitch: blend.pitch(&self.control),
             rate: ((1.0 - u) * (b - a) + u * (d - b)) / h,
             accel: (d - 2.0 * b + a) / (h * h),
         }
@@ -202,6 +242,12 @@ mod tests {
         let mut prev = first;
         for i in 1..=1200 {
             let p = s.at(i as f64 * 0.01);
+            // (the pitch alone, and a blend kept while the points move, give the same bits)
+            assert_eq!(s.pitch_at(i as f64 * 0.01).to_bits(), p.pitch.to_bits());
+            let moved: Vec<f64> = s.control.iter().map(|c| c + 0.01).collect();
+            let blend = s.blend(i as f64 * 0.01);
+            let again = Schedule { control: moved.clone(), ..s.clone() }.at(i as f64 * 0.01).pitch;
+            assert_eq!(blend.pitch(&moved).to_bits(), again.to_bits());
             assert!(p.rate.abs() <= 0.125 + 1e-12, "{p:?}");
             assert!(p.accel.abs() <= 0.0625 + 1e-12, "{p:?}");
             assert!((p.pitch - prev.pitch).abs() <= 0.125 * 0.01 + 1e-12, "no jump");
