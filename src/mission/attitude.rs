@@ -215,13 +215,20 @@ pub fn schedule(
         // path searched again. The blend is checked every `resolution` s within a knot's span
         // of a point that rides an edge (a pitch next to its own barred), and of an instant that
         // breaks; elsewhere every sixth of a span, where no edge is near. (the instants that
-        // break it, the control points). With `coarse`, only the sparse instants are checked,
-        // every round.
+        // break it, the control points). With `coarse`, only the sparse instants of those spans
+        // are checked (the coarse path steers the fine pass, which checks its own everywhere),
+        // and a span is near an edge at the coarse pitches' spacing.
         let search = |idx: &[Vec<usize>], coarse: bool, prices: &mut [f64]| -> (usize, Vec<f64>) {
             let options = pitches(idx);
             let mut cost_table = table(idx, coarse, prices);
             let mut best: Option<(usize, Vec<f64>)> = None;
-            let eligible = |i: usize| !coarse || i % sparse == 0;
+            // The instants checked in a span: the sparse ones, and every one where the span is
+            // dense; coarse, the sparse ones of a dense span.
+            let checks_at = |i: usize, dense: bool| match coarse {
+                true => dense && i % sparse == 0,
+                false => dense || i % sparse == 0,
+            };
+            let spacing = if coarse { STRIDE as f64 * cell } else { cell };
             for _ in 0..REPAIRS {
                 let control = least_cost_path(&options, &cost_table, rate * h).unwrap_or_else(|| vec![start; knots]);
                 let breaks = |i: usize| {
@@ -246,7 +253,8 @@ pub fn schedule(
                         [i.wrapping_sub(1), i + 1].iter().any(|&m| cost_table[k].get(m).is_some_and(|&c| c >= BROKEN))
                     })
                     .collect();
-                // (a span whose points move more than a cell sweeps pitches no edge was sought at)
+                // (a span whose points move more than a cell of the pass sweeps pitches no edge was
+                // sought at)
                 let c = &control;
                 let mut dense: Vec<bool> = (0..knots)
                     .map(|k| {
@@ -254,13 +262,12 @@ pub fn schedule(
                         let (lo, hi) = c[near.clone()]
                             .iter()
                             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &p| (l.min(p), h.max(p)));
-                        edge[near].contains(&true) || hi - lo > cell * 1.5
+                        edge[near].contains(&true) || hi - lo > spacing * 1.5
                     })
                     .collect();
-                let mut broken: Vec<usize> = (0..flown.len())
-                    .filter(|&i| eligible(i) && (i % sparse == 0 || dense[span(i)]) && breaks(i))
-                    .collect();
-                // A sparse instant that breaks: its span and both neighbours, every `resolution`.
+                let mut broken: Vec<usize> =
+                    (0..flown.len()).filter(|&i| checks_at(i, dense[span(i)]) && breaks(i)).collect();
+                // An instant that breaks: its span and both neighbours dense.
                 let mut more: Vec<usize> = broken
                     .iter()
                     .flat_map(|&i| [span(i).saturating_sub(1), span(i), (span(i) + 1).min(knots - 1)])
@@ -271,7 +278,8 @@ pub fn schedule(
                 for k in more {
                     dense[k] = true;
                     broken.extend(
-                        (0..flown.len()).filter(|&i| eligible(i) && span(i) == k && i % sparse != 0 && breaks(i)),
+                        (0..flown.len())
+                            .filter(|&i| span(i) == k && checks_at(i, true) && !checks_at(i, false) && breaks(i)),
                     );
                 }
                 let done = broken.is_empty();
