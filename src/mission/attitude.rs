@@ -11,7 +11,7 @@
 //! the search bounds the flown history at every instant, joins included. The transition descent
 //! starts with a few seconds of the cruise (`lead_s`) in which to pitch over.
 
-use super::fly::{fixed_instants, fly_segment, Checked, Keep, Probe, Stepping, Trimmed};
+use super::fly::{fixed_instants, fly_segment, Checked, Instant, Keep, Probe, Stepping, Trimmed};
 use super::pitch::{grid as grid_of, least_cost_path, AttitudeSpec, Blend, Schedule};
 use super::plan::{Attitude, SegmentPlan};
 use crate::physics::atmosphere::Atmosphere;
@@ -146,16 +146,20 @@ pub fn schedule(
             RefCell::new(if keep { (0..flown.len()).map(|_| None).collect() } else { Vec::new() });
         // A control point's cost: the power at its peak of influence (the flown blend's trim is
         // checked after the search).
-        let cost = |k: usize, j: usize| {
-            let t = (k as f64 + 0.5) * h;
-            let (plan, local) = at(t);
-            let (power, broken) = probe.power(plan, Some(&allocators[j]), air(plan.kind), local, fine_grid[j]);
+        // (`instant`: knot `k`'s, made once for all its pitches)
+        let instant = |k: usize| {
+            let (plan, local) = at((k as f64 + 0.5) * h);
+            (Instant::new(plan, air(plan.kind), local), air(plan.kind))
+        };
+        let cost_at = |(instant, air): &(Instant, Atmosphere), j: usize| {
+            let (power, broken) = probe.power_at(instant, Some(&allocators[j]), *air, fine_grid[j]);
             if broken {
                 BROKEN + if power.is_finite() { power } else { 0.0 }
             } else {
                 power
             }
         };
+        let cost = |k: usize, j: usize| cost_at(&instant(k), j);
         // The pitches a knot may take, as indices into the fine grid (the ends are fixed).
         let pitches = |idx: &[Vec<usize>]| -> Vec<Vec<f64>> {
             (0..knots)
@@ -175,9 +179,15 @@ pub fn schedule(
             // (the first and last inner knots priced: a neighbour there is a fixed end)
             let priced = |k: usize| !every_other || k % 2 == 0 || k <= 1 || k + 2 >= knots;
             let known = &*prices;
-            let price = |k: usize, j: usize| match known[k * n + j] {
-                p if p.is_nan() => cost(k, j),
-                p => p,
+            let row = |k: usize| {
+                let mut here = None;
+                idx[k]
+                    .iter()
+                    .map(|&j| match known[k * n + j] {
+                        p if p.is_nan() => cost_at(here.get_or_insert_with(|| instant(k)), j),
+                        p => p,
+                    })
+                    .collect()
             };
             let mut rows: Vec<Vec<f64>> = (0..knots)
                 .into_par_iter()
@@ -185,7 +195,7 @@ pub fn schedule(
                     0 => vec![0.0], // the fixed ends: the same for every path
                     k if k + 1 == knots => vec![0.0],
                     k if !priced(k) => Vec::new(),
-                    _ => idx[k].iter().map(|&j| price(k, j)).collect(),
+                    _ => row(k),
                 })
                 .collect();
             for k in (1..knots - 1).filter(|&k| priced(k)) {

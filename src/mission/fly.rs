@@ -206,30 +206,63 @@ fn step(
     t: f64,
     guess: f64,
 ) -> Step {
-    // Before the profiles start (a lead) their start, after they end (a trail) their end, held
-    // steady.
-    let held = |p: &super::trajectory::Profile, at: f64| super::trajectory::Sample {
-        value: p.at(at).value,
-        rate: 0.0,
-        accel: 0.0,
-    };
-    let core = plan.duration - plan.lead - plan.trail;
-    let (alt, spd) = if t < plan.lead {
-        (held(&plan.altitude, 0.0), held(&plan.speed, 0.0))
-    } else if plan.trail > 0.0 && t > plan.lead + core {
-        (held(&plan.altitude, core), held(&plan.speed, core))
-    } else {
-        (plan.altitude.at(t - plan.lead), plan.speed.at(t - plan.lead))
-    };
+    trimmed_at(aircraft, &Instant::new(plan, atmosphere, t), attitude, modes, allocator, guess)
+}
+
+/// Where the flight is at an instant, whatever its attitude: the trajectory's state there
+/// (Eqs. 16-18) and the air it meets.
+#[derive(Debug, Clone, Copy)]
+pub struct Instant {
+    t: f64,
+    alt: super::trajectory::Sample,
+    spd: super::trajectory::Sample,
+    rho: f64,
+    va: f64,
+    flow: Flow,
+}
+
+impl Instant {
+    /// `t` s into `plan`, in `atmosphere`.
+    #[inline(always)]
+    pub fn new(plan: &SegmentPlan, atmosphere: Atmosphere, t: f64) -> Self {
+        // Before the profiles start (a lead) their start, after they end (a trail) their end,
+        // held steady.
+        let held = |p: &super::trajectory::Profile, at: f64| super::trajectory::Sample {
+            value: p.at(at).value,
+            rate: 0.0,
+            accel: 0.0,
+        };
+        let core = plan.duration - plan.lead - plan.trail;
+        let (alt, spd) = if t < plan.lead {
+            (held(&plan.altitude, 0.0), held(&plan.speed, 0.0))
+        } else if plan.trail > 0.0 && t > plan.lead + core {
+            (held(&plan.altitude, core), held(&plan.speed, core))
+        } else {
+            (plan.altitude.at(t - plan.lead), plan.speed.at(t - plan.lead))
+        };
+        let rho = atmosphere.density(alt.value);
+        // The wing and the rotors meet the air: the ground speed plus the headwind.
+        let va = spd.value + atmosphere.headwind;
+        Instant { t, alt, spd, rho, va, flow: Flow::new(va, alt.rate) }
+    }
+}
+
+/// The step at `at`, trimmed at `attitude` (Eqs. 10-15, 28-33).
+#[inline(always)]
+fn trimmed_at(
+    aircraft: &Aircraft,
+    at: &Instant,
+    attitude: &Attitude,
+    modes: &[Mode],
+    allocator: Option<&Allocator>,
+    guess: f64,
+) -> Step {
+    let &Instant { t, alt, spd, rho, va, flow } = at;
     let (vx, vz, ax, az) = (spd.value, alt.rate, spd.rate, alt.accel);
-    let rho = atmosphere.density(alt.value);
     let m = aircraft.mass;
     let weight = m * G;
     // Eq. 16: rotors supply m a - (wing + fuselage) - weight; aero forces act at the CG.
     let need = |w: &WingState| [m * ax - w.force_x, m * az + weight - w.force_z, 0.0];
-    // The wing and the rotors meet the air: the ground speed plus the headwind.
-    let va = vx + atmosphere.headwind;
-    let flow = Flow::new(va, vz);
     // The pitch where the attitude sets it.
     let held = match attitude {
         &Attitude::Scheduled { ref schedule, offset } => Some(schedule.pitch_at(offset + t)),
@@ -319,7 +352,21 @@ impl<'a> Probe<'a> {
         t: f64,
         pitch: f64,
     ) -> (f64, bool) {
-        let (power, flags) = self.priced(atmosphere, &self.held(plan, at, atmosphere, t, pitch));
+        self.power_at(&Instant::new(plan, atmosphere, t), at, atmosphere, pitch)
+    }
+
+    /// `power` at an instant of a segment flown in `atmosphere` (`Instant::new`): the state
+    /// every pitch tried there shares, made once.
+    pub fn power_at(
+        &self,
+        instant: &Instant,
+        at: Option<&Allocator>,
+        atmosphere: Atmosphere,
+        pitch: f64,
+    ) -> (f64, bool) {
+        let at = at.unwrap_or(&self.level);
+        let s = trimmed_at(self.aircraft, instant, &Attitude::Fixed(pitch), &self.modes, Some(at), pitch);
+        let (power, flags) = self.priced(atmosphere, &s);
         (power, flags & flag::FAILING != 0)
     }
 
