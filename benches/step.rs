@@ -94,17 +94,25 @@ fn rotor(c: &mut Criterion) {
 }
 
 /// One main mission and its reserve at fixed 0.1 s steps, held level and with the pitch solved,
-/// in one group so that the two are measured in the same minutes (`--bench step attitude`). Each
-/// is flown within a rayon pool (of `RAYON_NUM_THREADS`), as a batch flies its cases: the
-/// parallel loops inside a mission then cost what they cost in a run, not a call into the pool
-/// from outside it.
+/// alternated in one group (level, solved, level, solved, level) so that each solved run has a
+/// level one on either side in the same minutes (`--bench step attitude`): on a loaded machine
+/// read each solved time against the mean of its neighbours. Each is flown within a rayon pool
+/// (of `RAYON_NUM_THREADS`), as a batch flies its cases: the parallel loops inside a mission
+/// then cost what they cost in a run, not a call into the pool from outside it.
 fn attitude(c: &mut Criterion) {
     use evtol_mission::mission::pitch::{AttitudeSpec, Law};
     let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
     for id in ["alia-250-like", "vx4-like"] {
         let a = catalog::load(Path::new(&format!("catalog/{id}.toml"))).unwrap();
         let mut g = c.benchmark_group(format!("attitude/{id}"));
-        for (name, law) in [("level", Law::Level), ("solved", Law::Solved), ("level_again", Law::Level)] {
+        let laws = [
+            ("level_1", Law::Level),
+            ("solved_1", Law::Solved),
+            ("level_2", Law::Level),
+            ("solved_2", Law::Solved),
+            ("level_3", Law::Level),
+        ];
+        for (name, law) in laws {
             let params =
                 MissionParams { attitude: AttitudeSpec { law, ..AttitudeSpec::default() }, ..MissionParams::default() };
             g.bench_function(name, |b| {
