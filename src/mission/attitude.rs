@@ -149,7 +149,8 @@ pub fn schedule(
         // (`instant`: knot `k`'s, made once for all its pitches)
         let instant = |k: usize| {
             let (plan, local) = at((k as f64 + 0.5) * h);
-            (Instant::new(plan, air(plan.kind), local), air(plan.kind))
+            let air = air(plan.kind);
+            (Instant::new(plan, air, local), air)
         };
         let cost_at = |(instant, air): &(Instant, Atmosphere), j: usize| {
             let (power, broken) = probe.power_at(instant, Some(&allocators[j]), *air, fine_grid[j]);
@@ -317,7 +318,8 @@ pub fn schedule(
         let zero = n / 2;
         let coarse: Vec<usize> = (0..n).filter(|&j| (j as isize - zero as isize).rem_euclid(STRIDE) == 0).collect();
         let coarse = vec![coarse; knots];
-        // (its trim checked at a sixth of the knot spacing: it only steers the fine pass)
+        // (its trim checked at a sixth of the knot spacing, where it can break: it only steers
+        // the fine pass)
         let (_, rough) = search(&coarse, true, &mut prices);
         let near = |window: f64| -> Vec<Vec<usize>> {
             rough.iter().map(|&r| (0..n).filter(|&j| (fine_grid[j] - r).abs() <= window + 1e-12).collect()).collect()
