@@ -13,22 +13,7 @@ aircraft="${AIRCRAFT:-alia-250-like vx4-like}"
 pairs="${PAIRS:-7}"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-pipeline() { # aircraft law speeds
-    cat <<EOF
-catalog = "$PWD/catalog"
-aircraft = ["$1"]
-attitude = "$2"
-landing = "paper"
-atmosphere = "paper_constant"
-power_basis = "propulsive"
-[mission]
-dt_s = 0.1
-[[sweep]]
-aircraft = ["$1"]
-[sweep.parameters]
-"mission.cruise_speed_mps" = [$3]
-EOF
-}
+source benches/pipeline.sh
 cpu() { # pipeline file: user + system seconds
     rm -rf "$work/out"
     /usr/bin/time -o "$work/time" -f "%U %S" "$evtol" run "$1" --threads 1 --quiet --no-traces --out "$work/out" \

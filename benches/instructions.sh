@@ -15,22 +15,7 @@ aircraft="${AIRCRAFT:-alia-250-like s4-like vx4-like generic-tilt}"
 command -v valgrind >/dev/null || { echo "needs valgrind (apt-get install valgrind)" >&2; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-pipeline() { # aircraft law cases
-    cat <<EOF
-catalog = "$PWD/catalog"
-aircraft = ["$1"]
-attitude = "$2"
-landing = "paper"
-atmosphere = "paper_constant"
-power_basis = "propulsive"
-[mission]
-dt_s = 0.1
-[[sweep]]
-aircraft = ["$1"]
-[sweep.parameters]
-"mission.cruise_speed_mps" = [$(seq -s, 70 -1 $((71 - $3)))]
-EOF
-}
+source benches/pipeline.sh
 count() { # pipeline file
     rm -rf "$work/out"
     valgrind --tool=callgrind --callgrind-out-file=/dev/null "$evtol" run "$1" --threads 1 --quiet --no-traces \
@@ -41,8 +26,8 @@ printf "%-16s %14s %14s %7s\n" aircraft level solved ratio
 declare -A per # instructions per case, by law
 for a in $aircraft; do
     for law in level solved; do
-        pipeline "$a" "$law" 1 > "$work/one.toml"
-        pipeline "$a" "$law" 4 > "$work/four.toml"
+        pipeline "$a" "$law" 70 > "$work/one.toml"
+        pipeline "$a" "$law" 70,69,68,67 > "$work/four.toml"
         one=$(count "$work/one.toml")
         four=$(count "$work/four.toml")
         per[$law]=$(( (four - one) / 3 ))
