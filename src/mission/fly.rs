@@ -322,8 +322,14 @@ impl<'a> Probe<'a> {
     }
 
     fn held(&self, plan: &SegmentPlan, at: Option<&Allocator>, atmosphere: Atmosphere, t: f64, pitch: f64) -> Step {
+        self.held_at(&Instant::new(plan, atmosphere, t), at, pitch)
+    }
+
+    /// The step at `instant` held at `pitch` (with `at`, its allocation; level's serves any).
+    #[inline(always)]
+    fn held_at(&self, instant: &Instant, at: Option<&Allocator>, pitch: f64) -> Step {
         let at = at.unwrap_or(&self.level);
-        step(self.aircraft, plan, &Attitude::Fixed(pitch), &self.modes, Some(at), atmosphere, t, pitch)
+        trimmed_at(self.aircraft, instant, &Attitude::Fixed(pitch), &self.modes, Some(at), pitch)
     }
 
     /// A step's rotor power, W, and flags: infinite where its trim fails (no power worth
@@ -364,9 +370,7 @@ impl<'a> Probe<'a> {
         atmosphere: Atmosphere,
         pitch: f64,
     ) -> (f64, bool) {
-        let at = at.unwrap_or(&self.level);
-        let s = trimmed_at(self.aircraft, instant, &Attitude::Fixed(pitch), &self.modes, Some(at), pitch);
-        let (power, flags) = self.priced(atmosphere, &s);
+        let (power, flags) = self.priced(atmosphere, &self.held_at(instant, at, pitch));
         (power, flags & flag::FAILING != 0)
     }
 
