@@ -36,9 +36,9 @@ fn forget(p: &Path) {
 
 #[test]
 fn each_study_is_named_once_and_owns_its_folders() {
-    assert_eq!(study::names(), ["missions", "tilt", "oei", "optimal_transition", "wat", "takeoff"]);
+    assert_eq!(study::names(), ["missions", "tilt", "oei", "optimal_transition", "wat", "takeoff", "rotor"]);
     let layout = study::layout();
-    for kind in ["summary", "segments", "traces", "rotors", "tilt", "oei", "optimal", "wat", "volume", "takeoff"] {
+    for kind in ["summary", "segments", "traces", "rotors", "tilt", "oei", "optimal", "wat", "volume", "takeoff", "rotor"] {
         assert!(layout.kinds.contains(&kind), "{kind}: {:?}", layout.kinds);
     }
     for table in [
@@ -49,6 +49,7 @@ fn each_study_is_named_once_and_owns_its_folders() {
         "wat.parquet",
         "volume.parquet",
         "takeoff.parquet",
+        "rotor.parquet",
         "report.html",
     ] {
         assert!(layout.tables.contains(&table), "{table}: {:?}", layout.tables);
@@ -61,6 +62,8 @@ fn each_study_is_named_once_and_owns_its_folders() {
         ("optimal-transition", "optimal_transition"),
         ("wat", "wat"),
         ("takeoff", "takeoff"),
+        ("validation/apce-10x7", "rotor"),
+        ("validation/knight-hefner-1937", "rotor"),
     ] {
         let (_, choice) = study::load(Path::new(&format!("pipelines/{file}.toml"))).unwrap();
         assert_eq!(choice.name, name, "{file}");
@@ -99,6 +102,12 @@ fn the_study_keys_are_checked_at_load() {
     let (field, reason) = refused("bad-limit", "study = \"optimal_transition\"\n[optimal]\nmax_pitch_deg = 120\n");
     assert_eq!(field, "optimal.max_pitch_deg");
     assert!(reason.contains("(0, 90]"), "{reason}");
+    let (field, reason) = refused("no-rpm", "study = \"rotor\"\n[rotor]\nadvance_ratio = [0.2]\n");
+    assert_eq!((field.as_str(), reason.as_str()), ("rotor.rpm", "missing field (the rotor speeds to test at, rev/min)"));
+    let (field, reason) =
+        refused("both-axial", "study = \"rotor\"\n[rotor]\nrpm = [5000]\nadvance_ratio = [0.2]\naxial_speed_mps = [3]\n");
+    assert_eq!(field, "rotor.axial_speed_mps");
+    assert!(reason.contains("not both"), "{reason}");
     let (field, _) = refused("not-a-name", "study = 3\n");
     assert_eq!(field, "study");
 }

@@ -5,13 +5,15 @@ pub mod spec;
 
 use crate::physics::airfoil::{viterna_cd_max, Polar, PolarPoint};
 use crate::physics::battery::{Cell, Pack, Thermal};
+use crate::physics::blade::{Blade, Section, Station};
 use crate::physics::rotor::{tip_speed, OperatingPoint, Rotor, RotorPower, SpeedLaw, TipSpeedMode};
 use crate::physics::trim::{GroupGeometry, Layout, Role, MAX_UNKNOWNS};
 use crate::physics::wing::Wing;
 use crate::vocab::{Landing, Num};
-use spec::{AircraftSpec, RotorGroupSpec};
+use spec::{AircraftSpec, RotorGroupSpec, RotorModel};
 use std::fmt;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A bad input: which file, which field, why.
 #[derive(Debug, Clone, PartialEq)]
@@ -119,6 +121,16 @@ pub struct RotorGroup {
     pub speed: SpeedLaw,
     /// Motor rating per rotor, W (None: unchecked).
     pub max_power: Option<f64>,
+    /// The blade in sections, where the group's model is `blade_element`.
+    pub blade: Option<Arc<BladeModel>>,
+}
+
+/// A blade-element rotor: its blade and the collective range it is flown within.
+#[derive(Debug, Clone)]
+pub struct BladeModel {
+    pub blade: Blade,
+    /// Least and most collective, rad.
+    pub collective: (f64, f64),
 }
 
 /// Mean blade lift coefficient 6 C_T / sigma of about 0.84 is where blade stall sets in on
@@ -178,6 +190,9 @@ fn is_cell_table(table: &toml::Table) -> bool {
 pub fn check(path: &Path) -> Result<String, CatalogError> {
     let err = |field: &str, reason: String| CatalogError { file: path.to_path_buf(), field: field.into(), reason };
     let mut table = parse_file(path)?;
+    if is_rotor_table(&table) {
+        return rotors_from_table(path, table).map(|r| format!("rotors: {}", r.name));
+    }
     if !is_cell_table(&table) {
         merge_cell(path, &mut table).map_err(|r| err("battery.cell", r))?;
         return from_table(path, table).map(|a| a.name);
@@ -409,7 +424,7 @@ fn resolve_fields(path: &Path, spec: &AircraftSpec, id: String) -> Result<Aircra
     }
     let mut groups = Vec::new();
     for (i, g) in spec.rotors.iter().enumerate() {
-        let group = rotor_group(&format!("rotors[{i}]"), g)?;
+        let group = rotor_group(path, &format!("rotors[{i}]"), g)?;
         if groups.iter().any(|o: &RotorGroup| o.name == group.name) {
             return Err((format!("rotors[{i}].name"), format!("duplicate group name {:?}", group.name)));
         }
@@ -612,7 +627,7 @@ pub fn read_ocv(path: &Path) -> Result<Vec<(f64, f64)>, String> {
     }
 }
 
-fn rotor_group(at: &str, g: &RotorGroupSpec) -> Result<RotorGroup, (String, String)> {
+fn rotor_group(path: &Path, at: &str, g: &RotorGroupSpec) -> Result<RotorGroup, (String, String)> {
     let f = |name: &str| format!("{at}.{name}");
     if g.name.trim().is_empty() {
         return Err((f("name"), "must not be empty".into()));
@@ -629,29 +644,44 @@ fn rotor_group(at: &str, g: &RotorGroupSpec) -> Result<RotorGroup, (String, Stri
     positive(&f("diameter_m"), g.diameter_m)?;
     let diameter = within(&f("diameter_m"), g.diameter_m, 0.05, 50.0, "0.05 to 50 m")?;
     let radius = diameter / 2.0;
-    let solidity = match (g.solidity, g.chord_m) {
-        (Some(s), None) => in_range(&f("solidity"), s, 0.0, 1.0)?,
-        (None, Some(c)) => {
-            let c = positive(&f("chord_m"), c)?;
-            in_range(&f("chord_m"), g.blades as f64 * c / (std::f64::consts::PI * radius), 0.0, 1.0)?
+    let blade = match (g.model, &g.blade) {
+        (RotorModel::BladeElement, Some(b)) => Some(blade(path, &f("blade"), b, g.blades, radius)?),
+        (RotorModel::BladeElement, None) => {
+            return Err((f("blade"), "missing table (model = \"blade_element\" needs the blade's geometry)".into()))
         }
-        (Some(s), Some(c)) => {
-            // Both given: they must agree through Eq. 6, sigma = N_b c / (pi R), within 1 %.
-            let c = positive(&f("chord_m"), c)?;
-            let eq6 = g.blades as f64 * c / (std::f64::consts::PI * radius);
-            if !(s.is_finite() && (s - eq6).abs() <= 0.01 * eq6) {
+        (RotorModel::Momentum, Some(_)) => {
+            return Err((
+                f("blade"),
+                "applies to model = \"blade_element\" only (this group's model is momentum)".into(),
+            ))
+        }
+        (RotorModel::Momentum, None) => None,
+    };
+    let solidity = match (g.solidity, g.chord_m, &blade) {
+        // The blade's own thrust-weighted solidity; a solidity given beside it must agree.
+        (given, None, Some(b)) => {
+            let own = b.blade.solidity;
+            if let Some(s) = given.filter(|s| !(s.is_finite() && (s - own).abs() <= 0.01 * own)) {
                 return Err((
                     f("solidity"),
-                    format!(
-                        "{s} disagrees with Eq. 6 from blades and chord_m: {} x {c} m / (pi x {radius} m) = {eq6:.4}",
-                        g.blades
-                    ),
+                    format!("{s} disagrees with the blade's thrust-weighted solidity {own:.4} (more than 1 %)"),
                 ));
             }
-            in_range(&f("solidity"), s, 0.0, 1.0)?
+            own
         }
-        (None, None) => return Err((f("solidity"), "missing field (or give chord_m)".into())),
+        (_, Some(_), Some(_)) => {
+            return Err((f("chord_m"), "give the chord in [rotors.blade] for model = \"blade_element\"".into()))
+        }
+        (s, c, None) => momentum_solidity(&f, g, s, c, radius)?,
     };
+    let cd0 = match (g.cd0, &blade) {
+        (Some(c), _) => c,
+        // Unused by the blade model (its sections' drag is the polar's); NaN so that no reading
+        // of it goes unnoticed.
+        (None, Some(_)) => f64::NAN,
+        (None, None) => return Err((f("cd0"), "missing field (the momentum model's Eq. 5 needs it)".into())),
+    };
+
     let tip_speed = positive(&f("tip_speed_mps"), g.tip_speed_mps)?;
     let max_tip = MAX_TIP_MACH * SEA_LEVEL_SOUND_MPS;
     if tip_speed > max_tip {
@@ -664,10 +694,12 @@ fn rotor_group(at: &str, g: &RotorGroupSpec) -> Result<RotorGroup, (String, Stri
             ),
         ));
     }
-    if !(g.cd0.is_finite() && g.cd0 >= 0.0) {
-        return Err((f("cd0"), format!("must be >= 0 and finite, got {}", Num(g.cd0))));
+    if blade.is_none() {
+        if !(cd0.is_finite() && cd0 >= 0.0) {
+            return Err((f("cd0"), format!("must be >= 0 and finite, got {}", Num(cd0))));
+        }
+        within(&f("cd0"), cd0, 0.0, 1.0, "a section drag coefficient")?;
     }
-    within(&f("cd0"), g.cd0, 0.0, 1.0, "a section drag coefficient")?;
     if !(g.kappa.is_finite() && g.kappa >= 1.0) {
         return Err((f("kappa"), format!("must be >= 1 and finite, got {}", Num(g.kappa))));
     }
@@ -698,7 +730,7 @@ fn rotor_group(at: &str, g: &RotorGroupSpec) -> Result<RotorGroup, (String, Stri
         name: g.name.clone(),
         role: g.role,
         count: g.count as usize,
-        rotor: Rotor { radius, tip_speed, solidity, cd0: g.cd0, kappa: g.kappa },
+        rotor: Rotor { radius, tip_speed, solidity, cd0, kappa: g.kappa },
         blades: g.blades,
         max_thrust,
         speed: SpeedLaw { mode: g.tip_speed_mode, min, max_ct_sigma, max_advance },
@@ -706,6 +738,167 @@ fn rotor_group(at: &str, g: &RotorGroupSpec) -> Result<RotorGroup, (String, Stri
             Some(kw) => Some(within(&f("max_power_kw"), kw, 0.1, 1e5, "a motor rating of 0.1 kW to 100 MW")? * 1e3),
             None => None,
         },
+        blade: blade.map(Arc::new),
+    })
+}
+
+/// A `[rotors.blade]` table checked and cut into annuli, its polars read (`at`: its field).
+fn blade(path: &Path, at: &str, b: &spec::BladeSpec, blades: u32, radius: f64) -> Result<BladeModel, (String, String)> {
+    let f = |name: &str| format!("{at}.{name}");
+    let n = b.r_over_r.len();
+    if n < 2 {
+        return Err((f("r_over_r"), format!("needs at least 2 stations, has {n}")));
+    }
+    let chords: Vec<f64> = match (&b.chord_over_r, &b.chord_m) {
+        (Some(c), None) => c.clone(),
+        (None, Some(c)) => c.iter().map(|m| m / radius).collect(),
+        (Some(_), Some(_)) => return Err((f("chord_m"), "give chord_over_r or chord_m, not both".into())),
+        (None, None) => return Err((f("chord_over_r"), "missing field (or give chord_m)".into())),
+    };
+    let chord_field = if b.chord_m.is_some() { "chord_m" } else { "chord_over_r" };
+    for (name, len) in [(chord_field, chords.len()), ("twist_deg", b.twist_deg.len())] {
+        if len != n {
+            return Err((f(name), format!("has {len} values for {n} stations (r_over_r)")));
+        }
+    }
+    let root_cutout = match b.root_cutout {
+        Some(r) => within(&f("root_cutout"), r, 0.0, 0.89, "a radius r/R inboard of the tip")?,
+        None => b.r_over_r[0],
+    };
+    // Viterna's 90-deg drag for the blade's aspect ratio: its span over its mean chord.
+    let mean_chord = chords.iter().sum::<f64>() / n as f64;
+    let aspect = (1.0 - root_cutout) / mean_chord.max(1e-6);
+    let polar = |rel: &str| -> Result<Polar, (String, String)> {
+        let file = catalog_file(path, rel).map_err(|r| (f("airfoil"), r))?;
+        let points = read_airfoil(&file).map_err(|r| (f("airfoil"), r))?;
+        Polar::new(points, viterna_cd_max(aspect)).map_err(|e| (f("airfoil"), format!("{}: {e}", file.display())))
+    };
+    let (sections, index): (Vec<Section>, Vec<usize>) = match &b.airfoil {
+        spec::AirfoilSpec::One(a) => (vec![Section::one(polar(a)?)], vec![0; n]),
+        spec::AirfoilSpec::PerStation(list) if list.len() == n => {
+            let mut names: Vec<&String> = Vec::new();
+            let mut sections = Vec::new();
+            let mut index = Vec::with_capacity(n);
+            for rel in list {
+                match names.iter().position(|t| *t == rel) {
+                    Some(i) => index.push(i),
+                    None => {
+                        names.push(rel);
+                        sections.push(Section::one(polar(rel)?));
+                        index.push(sections.len() - 1);
+                    }
+                }
+            }
+            (sections, index)
+        }
+        spec::AirfoilSpec::PerStation(list) => {
+            return Err((
+                f("airfoil"),
+                format!("has {} tables for {n} stations: give one, or one per station", list.len()),
+            ))
+        }
+        spec::AirfoilSpec::ByReynolds(t) => {
+            if t.reynolds.len() != t.tables.len() || t.tables.is_empty() {
+                return Err((
+                    f("airfoil.tables"),
+                    format!(
+                        "{} tables for {} Reynolds numbers: give one table per number",
+                        t.tables.len(),
+                        t.reynolds.len()
+                    ),
+                ));
+            }
+            let tables = t.tables.iter().map(|rel| polar(rel)).collect::<Result<Vec<_>, _>>()?;
+            let section = Section::by_reynolds(t.reynolds.iter().copied().zip(tables).collect()).ok_or_else(|| {
+                (f("airfoil.reynolds"), "must be positive, finite and strictly increasing".to_string())
+            })?;
+            (vec![section], vec![0; n])
+        }
+    };
+    let stations: Vec<Station> = (0..n)
+        .map(|i| Station { r: b.r_over_r[i], chord: chords[i], twist: b.twist_deg[i].to_radians(), polar: index[i] })
+        .collect();
+    let blade = Blade::new(blades, root_cutout, &stations, sections).map_err(|e| {
+        let field = match e {
+            crate::physics::blade::BladeError::Chord(_) => chord_field,
+            crate::physics::blade::BladeError::Twist(_) => "twist_deg",
+            crate::physics::blade::BladeError::Cutout => "root_cutout",
+            _ => "r_over_r",
+        };
+        (f(field), e.to_string())
+    })?;
+    let [lo, hi] = b.collective_deg.unwrap_or([0.0, 0.0]);
+    if !(lo.is_finite() && hi.is_finite() && lo <= hi && lo >= -45.0 && hi <= 60.0) {
+        return Err((
+            f("collective_deg"),
+            format!("[{}, {}] must be [least, most] within -45..60 deg", Num(lo), Num(hi)),
+        ));
+    }
+    Ok(BladeModel { blade, collective: (lo.to_radians(), hi.to_radians()) })
+}
+
+/// A rotor file's groups, validated (a test stand's: no aircraft round them).
+#[derive(Debug, Clone)]
+pub struct RotorFile {
+    pub name: String,
+    pub groups: Vec<RotorGroup>,
+}
+
+/// Whether a TOML table is a rotor file's: a name and rotor groups, nothing of an aircraft
+/// (an aircraft file that lacks a field is still an aircraft file, and told what it lacks).
+pub fn is_rotor_table(table: &toml::Table) -> bool {
+    table.contains_key("rotors") && table.keys().all(|k| k == "name" || k == "rotors")
+}
+
+/// Validates a rotor file given as a TOML table.
+pub fn rotors_from_table(path: &Path, table: toml::Table) -> Result<RotorFile, CatalogError> {
+    let err = |(field, reason): (String, String)| CatalogError { file: path.to_path_buf(), field, reason };
+    let spec: spec::RotorFileSpec = from_toml(toml::Value::Table(table)).map_err(err)?;
+    plain_text("name", &spec.name).map_err(err)?;
+    if spec.rotors.is_empty() {
+        return Err(err(("rotors".into(), "at least one rotor group is needed".into())));
+    }
+    let mut groups: Vec<RotorGroup> = Vec::new();
+    for (i, g) in spec.rotors.iter().enumerate() {
+        let group = rotor_group(path, &format!("rotors[{i}]"), g).map_err(err)?;
+        if groups.iter().any(|o| o.name == group.name) {
+            return Err(err((format!("rotors[{i}].name"), format!("duplicate group name {:?}", group.name))));
+        }
+        groups.push(group);
+    }
+    Ok(RotorFile { name: spec.name, groups })
+}
+
+/// A momentum rotor's solidity: given, or from blades and chord by Eq. 6.
+fn momentum_solidity(
+    f: &dyn Fn(&str) -> String,
+    g: &RotorGroupSpec,
+    solidity: Option<f64>,
+    chord: Option<f64>,
+    radius: f64,
+) -> Result<f64, (String, String)> {
+    Ok(match (solidity, chord) {
+        (Some(s), None) => in_range(&f("solidity"), s, 0.0, 1.0)?,
+        (None, Some(c)) => {
+            let c = positive(&f("chord_m"), c)?;
+            in_range(&f("chord_m"), g.blades as f64 * c / (std::f64::consts::PI * radius), 0.0, 1.0)?
+        }
+        (Some(s), Some(c)) => {
+            // Both given: they must agree through Eq. 6, sigma = N_b c / (pi R), within 1 %.
+            let c = positive(&f("chord_m"), c)?;
+            let eq6 = g.blades as f64 * c / (std::f64::consts::PI * radius);
+            if !(s.is_finite() && (s - eq6).abs() <= 0.01 * eq6) {
+                return Err((
+                    f("solidity"),
+                    format!(
+                        "{s} disagrees with Eq. 6 from blades and chord_m: {} x {c} m / (pi x {radius} m) = {eq6:.4}",
+                        g.blades
+                    ),
+                ));
+            }
+            in_range(&f("solidity"), s, 0.0, 1.0)?
+        }
+        (None, None) => return Err((f("solidity"), "missing field (or give chord_m)".into())),
     })
 }
 

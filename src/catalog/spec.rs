@@ -150,7 +150,14 @@ pub struct RotorGroupSpec {
     pub max_ct_sigma: Option<f64>,
     /// Highest advance ratio at which Eq. 5 holds (default 0.5).
     pub max_advance_ratio: Option<f64>,
-    pub cd0: f64,
+    /// Eq. 5's section drag coefficient C_d0 (the momentum model; the blade model's sections
+    /// take theirs from the polar).
+    pub cd0: Option<f64>,
+    /// "momentum" (the paper's Eqs. 1-7, the default) or "blade_element" (`[rotors.blade]`).
+    #[serde(default)]
+    pub model: RotorModel,
+    /// The blade in sections, for `model = "blade_element"`.
+    pub blade: Option<BladeSpec>,
     #[serde(default = "default_kappa")]
     pub kappa: f64,
     /// Station from the CG: forward positive, m.
@@ -161,4 +168,66 @@ pub struct RotorGroupSpec {
     pub max_thrust_n: f64,
     /// Motor rating: highest shaft power per rotor, kW (optional: unchecked without).
     pub max_power_kw: Option<f64>,
+}
+
+/// How a rotor group's power is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RotorModel {
+    /// Momentum theory with the paper's two constants (Eqs. 1-7).
+    #[default]
+    Momentum,
+    /// Blade elements from the group's `[rotors.blade]` geometry and section polars.
+    BladeElement,
+}
+
+/// A blade as written: stations from root to tip (`[rotors.blade]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BladeSpec {
+    /// Stations r/R, increasing, from at most the root cutout to 1.
+    pub r_over_r: Vec<f64>,
+    /// Chord over radius at each station (or `chord_m`).
+    pub chord_over_r: Option<Vec<f64>>,
+    /// Chord at each station, m (or `chord_over_r`).
+    pub chord_m: Option<Vec<f64>>,
+    /// Geometric pitch at each station at zero collective, deg (twist plus built-in pitch; a
+    /// fixed-pitch propeller's beta).
+    pub twist_deg: Vec<f64>,
+    /// Root cutout r/R: no blade inboard (default: the first station).
+    pub root_cutout: Option<f64>,
+    /// Section polar CSV (alpha_deg, cl, cd), relative to the file: one for the blade, or one
+    /// per station (blended linearly between stations).
+    pub airfoil: AirfoilSpec,
+    /// Collective range [least, most], deg, added to every station's pitch (default [0, 0]: a
+    /// fixed-pitch blade, whose thrust is set by its speed).
+    pub collective_deg: Option<[f64; 2]>,
+}
+
+/// One section polar for a blade, one per station, or one section's polars at several
+/// Reynolds numbers (`{ reynolds = [5e4, 1e5], tables = ["a.csv", "b.csv"] }`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AirfoilSpec {
+    One(String),
+    PerStation(Vec<String>),
+    ByReynolds(ReynoldsTables),
+}
+
+/// A section's polars by Reynolds number, increasing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReynoldsTables {
+    pub reynolds: Vec<f64>,
+    pub tables: Vec<String>,
+}
+
+/// A rotor file (`catalog/validation/<id>.toml`, say): rotor groups written as an aircraft file
+/// writes them, with no aircraft round them, for `study = "rotor"` (a test stand).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorFileSpec {
+    /// Human name, e.g. "APC Thin Electric 10x7 (UIUC)".
+    pub name: String,
+    pub rotors: Vec<RotorGroupSpec>,
 }

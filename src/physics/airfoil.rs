@@ -90,14 +90,17 @@ impl Polar {
         Ok(Polar { low: Viterna::at(first, cd_max), high: Viterna::at(last, cd_max), points, cd_max })
     }
 
-    /// The stall angle, rad: that of the highest measured lift coefficient at a positive angle
-    /// up to 35 deg (infinite if no point lies there).
+    /// The stall angle, rad: the first peak of the lift coefficient at a positive angle, the
+    /// lowest angle up to 35 deg whose c_l no point within the next 5 deg exceeds (so a
+    /// full-circle table's post-stall rise toward 45 deg is not taken for it); infinite if no
+    /// point lies there.
     pub fn stall_alpha(&self) -> f64 {
-        self.points
-            .iter()
-            .filter(|p| p.alpha > 0.0 && p.alpha <= 35f64.to_radians())
-            .max_by(|a, b| a.cl.total_cmp(&b.cl))
-            .map_or(f64::INFINITY, |p| p.alpha)
+        let (window, top) = (5f64.to_radians(), 35f64.to_radians());
+        let pts: Vec<&PolarPoint> = self.points.iter().filter(|p| p.alpha > 0.0 && p.alpha <= top).collect();
+        pts.iter()
+            .enumerate()
+            .find(|(i, p)| pts[i + 1..].iter().take_while(|q| q.alpha <= p.alpha + window).all(|q| q.cl <= p.cl))
+            .map_or(f64::INFINITY, |(_, p)| p.alpha)
     }
 
     /// The measured range, radians.
@@ -205,6 +208,28 @@ mod tests {
             let (x, y) = (p.coefficients(a - 1e-7), p.coefficients(a + 1e-7));
             assert!((x.0 - y.0).abs() < 1e-5 && (x.1 - y.1).abs() < 1e-5, "jump at {a}");
         }
+    }
+
+    #[test]
+    fn stall_is_the_first_peak_of_lift() {
+        // A measured peak at 10 deg, stall to 13 deg, then the flat plate's rise to 1.05 at
+        // 40 deg (a full-circle table's shape, Sheldahl & Klimas): stall is the 10 deg peak.
+        let pts = [
+            (-10.0, -0.9, 0.02),
+            (0.0, 0.0, 0.01),
+            (5.0, 0.55, 0.012),
+            (10.0, 0.98, 0.018),
+            (13.0, 0.3, 0.1),
+            (20.0, 0.6, 0.3),
+            (30.0, 0.97, 0.57),
+            (40.0, 1.05, 0.92),
+        ]
+        .iter()
+        .map(|&(a, cl, cd)| PolarPoint { alpha: deg(a), cl, cd })
+        .collect();
+        let p = Polar::new(pts, 1.3).unwrap();
+        assert!((p.stall_alpha() - deg(10.0)).abs() < 1e-12, "{}", p.stall_alpha().to_degrees());
+        assert!((sample().stall_alpha() - deg(10.0)).abs() < 1e-12);
     }
 
     #[test]

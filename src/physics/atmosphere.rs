@@ -83,6 +83,13 @@ impl Atmosphere {
         }
     }
 
+    /// Dynamic viscosity at `h_m` above the vertiport, Pa s: Sutherland's law,
+    /// beta T^1.5 / (T + S) with beta = 1.458e-6 kg/(m s K^0.5), S = 110.4 K (ISO 2533).
+    pub fn viscosity(self, h_m: f64) -> f64 {
+        let t = self.temperature(h_m);
+        1.458e-6 * t * t.sqrt() / (t + 110.4)
+    }
+
     /// Speed of sound at `h_m` above the vertiport, m/s: sqrt(gamma R T), a0 sqrt(T / T0).
     pub fn speed_of_sound(self, h_m: f64) -> f64 {
         SOUND_SEA_LEVEL * (self.temperature(h_m) / T_SEA_LEVEL).sqrt()

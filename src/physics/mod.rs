@@ -4,6 +4,7 @@
 pub mod airfoil;
 pub mod atmosphere;
 pub mod battery;
+pub mod blade;
 pub mod rotor;
 pub mod trim;
 pub mod wing;

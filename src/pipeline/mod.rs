@@ -249,7 +249,13 @@ impl Plan {
         let ids = resolve_ids(&spec.aircraft, &catalog_dir).map_err(|r| err("aircraft", r))?;
         let aircraft: Vec<AircraftEntry> = ids.into_iter().map(|id| entry(&catalog_dir, id)).collect();
         // A run where no aircraft loads would replace the last good outputs with failures only.
-        let loads = |a: &AircraftEntry| a.table.clone().and_then(|t| catalog::from_table(&a.path, t).map(|_| ()));
+        // A rotor file (a test stand, for `study = "rotor"`) loads as its rotors.
+        let loads = |a: &AircraftEntry| {
+            a.table.clone().and_then(|t| match catalog::is_rotor_table(&t) {
+                true => catalog::rotors_from_table(&a.path, t).map(|_| ()),
+                false => catalog::from_table(&a.path, t).map(|_| ()),
+            })
+        };
         let errors: Vec<String> = aircraft.iter().filter_map(|a| loads(a).err()).map(|e| e.to_string()).collect();
         if errors.len() == aircraft.len() {
             return Err(err(
@@ -490,6 +496,15 @@ impl Plan {
     /// The aircraft and mission parameters of a case, or why they are not valid (the wing's
     /// level-cruise incidence is the study's to solve: `study::resolved`).
     pub fn resolve(&self, case: &Case) -> Result<(Aircraft, MissionParams), String> {
+        let (table, params) = self.resolve_table(case)?;
+        let entry = &self.aircraft[case.aircraft];
+        let aircraft = catalog::from_table(&entry.path, table).map_err(|e| e.to_string())?;
+        Ok((aircraft, params))
+    }
+
+    /// A case's catalog file as a TOML table with its assignments made, and its mission
+    /// parameters: `resolve` before validation, for a study that reads the file its own way.
+    pub fn resolve_table(&self, case: &Case) -> Result<(toml::Table, MissionParams), String> {
         let entry = &self.aircraft[case.aircraft];
         let mut table = entry.table.clone().map_err(|e| e.to_string())?;
         let mut params = self.params;
@@ -508,8 +523,7 @@ impl Plan {
         {
             return Err(format!("{}: {p}: {why}", self.path.display()));
         }
-        let aircraft = catalog::from_table(&entry.path, table).map_err(|e| e.to_string())?;
-        Ok((aircraft, params))
+        Ok((table, params))
     }
 
     /// The value of every parameter column for a case.
@@ -648,7 +662,24 @@ fn entry(catalog_dir: &Path, id: String) -> AircraftEntry {
             .and_then(|f| catalog::read_text(&f, catalog::MAX_FILE_BYTES).ok())
             .unwrap_or_default()
     };
-    let airfoil = named(&["wing", "airfoil"]);
+    let mut airfoil = named(&["wing", "airfoil"]);
+    // Each blade's section tables too (one, or one per station).
+    let rotors = table.as_ref().ok().and_then(|t| t.get("rotors")).and_then(|r| r.as_array());
+    for blade in rotors.into_iter().flatten().filter_map(|g| g.get("blade")) {
+        let tables: Vec<&str> = match blade.get("airfoil") {
+            Some(toml::Value::String(s)) => vec![s.as_str()],
+            Some(toml::Value::Array(list)) => list.iter().filter_map(|v| v.as_str()).collect(),
+            _ => Vec::new(),
+        };
+        for rel in tables {
+            if let Some(text) = catalog::catalog_file(&path, rel)
+                .ok()
+                .and_then(|f| catalog::read_text(&f, catalog::MAX_FILE_BYTES).ok())
+            {
+                airfoil.push_str(&text);
+            }
+        }
+    }
     // A pack's cell (read into the table) and its OCV curve count as the aircraft's inputs too.
     let battery = table.as_ref().ok().and_then(|t| t.get("battery")).map(|b| b.to_string()).unwrap_or_default();
     let ocv = named(&["battery", "cell", "ocv"]);

@@ -7,6 +7,7 @@
 pub mod mission;
 pub mod oei;
 pub mod optimal;
+pub mod rotor;
 pub mod takeoff;
 pub mod tilt;
 pub mod wat;
@@ -106,6 +107,7 @@ pub fn each(v: &mut impl Visitor) {
     v.visit::<optimal::Optimal>();
     v.visit::<wat::Wat>();
     v.visit::<takeoff::Takeoff>();
+    v.visit::<rotor::Rotor>();
 }
 
 /// Calls `v` for the study named `name` alone: false if no study has that name.
@@ -269,6 +271,14 @@ pub fn settings<T: serde::de::DeserializeOwned + Default>(value: Option<toml::Va
 /// main cruise trims at zero pitch, thrust horizontal and the wing carrying the whole weight).
 pub fn resolved(plan: &Plan, case: &Case) -> Result<(Aircraft, MissionParams), String> {
     let (mut aircraft, params) = plan.resolve(case)?;
+    if let Some(g) = aircraft.groups.iter().find(|g| g.blade.is_some()) {
+        return Err(format!(
+            "{}: rotors.{}.model = \"blade_element\": a blade-element rotor is flown by study = \"rotor\" only \
+             for now; a mission's rotors take model = \"momentum\"",
+            plan.aircraft[case.aircraft].path.display(),
+            g.name
+        ));
+    }
     // The hover tip Mach bound of the catalog (sea level) at the case's coldest air: the top of
     // its highest mission, above its vertiport, on its day.
     // The highest ground flown over is the departure's or the landing's (the reserve's).

@@ -6,6 +6,7 @@ use super::plots::{figure, Panel, Series};
 use crate::catalog::Aircraft;
 use crate::mission::evaluate::MissionResult;
 use crate::mission::fly::Trace;
+use crate::mission::stand::RotorPoint;
 use crate::mission::tilt::TiltPoint;
 use crate::output::present::Flown;
 use crate::physics::trim::Role;
@@ -389,4 +390,56 @@ pub fn tilt_figures(dir: &Path, points: &[TiltPoint]) -> Result<Vec<String>, Str
         written.push(name.to_string());
     }
     Ok(written)
+}
+
+/// The rotor study's chart (`plots/rotor.png`): C_T, C_P and efficiency against the advance
+/// ratio where the grid sweeps it, else C_T/sigma, C_P/sigma and the stalled share against the
+/// collective; a line per group and rotor speed.
+pub fn rotor_figure(dir: &Path, groups: &[(String, Vec<RotorPoint>)]) -> Result<Vec<String>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut lines: Vec<(&str, f64)> = Vec::new();
+    for (g, points) in groups {
+        for p in points {
+            if !lines.contains(&(g.as_str(), p.rpm)) {
+                lines.push((g.as_str(), p.rpm));
+            }
+        }
+    }
+    let all = || groups.iter().flat_map(|(_, p)| p.iter());
+    let first = all().next().map_or(0.0, |p| p.advance_ratio);
+    let by_advance = all().any(|p| p.advance_ratio != first);
+    let x = |p: &RotorPoint| if by_advance { p.advance_ratio } else { p.collective.to_degrees() };
+    let series = |f: &dyn Fn(&RotorPoint) -> f64| -> Vec<Series> {
+        lines
+            .iter()
+            .map(|&(g, r)| Series {
+                name: if groups.len() > 1 { format!("{g} {r:.0} rpm") } else { format!("{r:.0} rpm") },
+                points: groups
+                    .iter()
+                    .filter(|(name, _)| name == g)
+                    .flat_map(|(_, p)| p.iter())
+                    .filter(|p| p.rpm == r)
+                    .map(|p| (x(p), f(p)))
+                    .collect(),
+            })
+            .collect()
+    };
+    let panels = if by_advance {
+        let j = "advance ratio J = V / (n D)";
+        vec![
+            Panel::new("thrust coefficient T / (rho n^2 D^4)", j, "C_T", series(&|p| p.ct)),
+            Panel::new("power coefficient P / (rho n^3 D^5)", j, "C_P", series(&|p| p.cp)),
+            Panel::new("efficiency T V / P", j, "eta", series(&|p| p.efficiency)),
+        ]
+    } else {
+        let c = "collective, deg";
+        vec![
+            Panel::new("blade loading C_T / sigma", c, "C_T / sigma", series(&|p| p.ct_sigma)),
+            Panel::new("power C_P / sigma", c, "C_P / sigma", series(&|p| p.cp_sigma)),
+            Panel::new("stalled share of the blade", c, "fraction", series(&|p| p.stalled_fraction)),
+        ]
+    };
+    let name = "rotor.png";
+    figure(&dir.join(name), "Rotor study: blade elements", &panels, 3)?;
+    Ok(vec![name.to_string()])
 }

@@ -1,0 +1,259 @@
+//! The blade-element rotor against measured rotors that are not the paper's (`catalog/validation/`,
+//! sources in its SOURCES.md): two propellers of the UIUC database over advance ratio and rotor
+//! speed, and two helicopter-type rotors in hover over collective, one of them tested into stall.
+//! Each point is flown through the rotor study's own evaluation (`study::rotor::point`) at the
+//! measured state. Prints its error table (`cargo test --release --test rotor_validation --
+//! --nocapture`).
+
+use evtol_mission::catalog::{self, RotorGroup};
+use evtol_mission::mission::stand::{point, Air, PointSetting, RotorPoint};
+use std::path::Path;
+
+/// The ISA sea level (the coefficients are nondimensional: the air sets the Mach and Reynolds numbers).
+const AIR: Air = Air { density: 1.225, sound: 340.294, viscosity: 1.7894e-5 };
+
+fn groups(file: &str) -> Vec<RotorGroup> {
+    let path = Path::new("catalog/validation").join(file);
+    let table = catalog::load_table(&path).unwrap();
+    catalog::rotors_from_table(&path, table).unwrap().groups
+}
+
+/// A CSV's rows as numbers by column name (comment lines `#` skipped; an empty field is NaN).
+fn read(file: &str) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(Path::new("catalog/validation/measured").join(file)).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty());
+    let header: Vec<String> = lines.next().unwrap().split(',').map(|s| s.trim().to_string()).collect();
+    lines.map(|l| header.iter().cloned().zip(l.split(',').map(|s| s.trim().to_string())).collect()).collect()
+}
+
+fn num(row: &std::collections::HashMap<String, String>, key: &str) -> f64 {
+    row[key].parse().unwrap_or(f64::NAN)
+}
+
+/// One measured point beside the model's.
+struct Compared {
+    what: String,
+    /// In the working range: a propeller's J up to its run's measured peak efficiency.
+    working: bool,
+    /// Reynolds number at 0.75 R (rotation only).
+    re75: f64,
+    ct: (f64, f64),
+    cp: (f64, f64),
+    model: RotorPoint,
+}
+
+/// The propeller's every measured point (static and over J, at each test's rpm), in the
+/// propeller convention.
+fn propeller(file: &str, name: &str) -> Vec<Compared> {
+    let g = &groups(file)[0];
+    let d = 2.0 * g.rotor.radius;
+    let mut out = Vec::new();
+    let c75 = chord_at(file, 0.75) * g.rotor.radius;
+    let mut at = |what: String, rpm: f64, j: f64, ct: f64, cp: f64, working: bool| {
+        let model = point(g, AIR, rpm, j * rpm / 60.0 * d, 0.0, PointSetting::Collective(0.0)).unwrap();
+        let re75 = AIR.density * rpm / 60.0 * 2.0 * std::f64::consts::PI * 0.75 * g.rotor.radius * c75 / AIR.viscosity;
+        out.push(Compared { what, working, re75, ct: (ct, model.ct), cp: (cp, model.cp), model });
+    };
+    for row in read(&format!("{name}_static.csv")) {
+        let rpm = num(&row, "rpm");
+        at(format!("{name} static {rpm:.0} rpm"), rpm, 0.0, num(&row, "ct"), num(&row, "cp"), true);
+    }
+    let dir = Path::new("catalog/validation/measured");
+    let mut runs: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|f| f.starts_with(&format!("{name}_perf_")))
+        .collect();
+    runs.sort();
+    for f in runs {
+        let rpm: f64 = f.trim_end_matches(".csv").rsplit('_').next().unwrap().parse().unwrap();
+        let rows = read(&f);
+        let peak = rows.iter().max_by(|a, b| num(a, "eta").total_cmp(&num(b, "eta"))).map_or(0.0, |r| num(r, "j"));
+        for row in rows {
+            let j = num(&row, "j");
+            at(format!("{name} {rpm:.0} rpm J {j:.3}"), rpm, j, num(&row, "ct"), num(&row, "cp"), j <= peak);
+        }
+    }
+    out
+}
+
+/// A hover rotor's measured points (helicopter convention, over the solidity), with the
+/// tabulation's stall flag.
+fn hover(file: &str, data: &str, radius_m: f64) -> Vec<(Compared, bool)> {
+    let gs = groups(file);
+    let mut out = Vec::new();
+    for row in read(data) {
+        let blades = num(&row, "n_blades") as u32;
+        let g = gs.iter().find(|g| g.blades == blades).unwrap();
+        let tip = num(&row, "tip_speed_fps") * 0.3048;
+        let rpm = tip / radius_m * 60.0 / (2.0 * std::f64::consts::PI);
+        let theta = num(&row, "collective_deg");
+        let sigma = num(&row, "solidity");
+        let model = point(g, AIR, rpm, 0.0, 0.0, PointSetting::Collective(theta.to_radians())).unwrap();
+        let (ct, cp) = (num(&row, "CT") / sigma, num(&row, "CP") / sigma);
+        let stalled = row.get("note").is_some_and(|n| n.contains("STALL"));
+        let what = format!("{} blades {:.0} ft/s {theta:.1} deg", blades, num(&row, "tip_speed_fps"));
+        let re75 = 0.75 * num(&row, "tip_reynolds");
+        let c = Compared { what, working: true, re75, ct: (ct, model.ct_sigma), cp: (cp, model.cp_sigma), model };
+        out.push((c, stalled));
+    }
+    out
+}
+
+/// A rotor file's chord c/R at r/R (its first group's stations, linear between them).
+fn chord_at(file: &str, r: f64) -> f64 {
+    let table = catalog::load_table(&Path::new("catalog/validation").join(file)).unwrap();
+    let blade = &table["rotors"][0]["blade"];
+    let rs: Vec<f64> = blade["r_over_r"].as_array().unwrap().iter().map(|v| v.as_float().unwrap()).collect();
+    let cs: Vec<f64> = blade["chord_over_r"].as_array().unwrap().iter().map(|v| v.as_float().unwrap()).collect();
+    let k = rs.partition_point(|x| *x <= r).clamp(1, rs.len() - 1);
+    cs[k - 1] + (r - rs[k - 1]) / (rs[k] - rs[k - 1]) * (cs[k] - cs[k - 1])
+}
+
+/// Within the issue's bounds: C_T 5 % (or `ct_floor` absolute, near zero thrust), C_P 8 %.
+fn within(c: &Compared, ct_floor: f64) -> (bool, bool) {
+    let ct_ok = (c.ct.1 - c.ct.0).abs() <= (0.05 * c.ct.0.abs()).max(ct_floor);
+    let cp_ok = (c.cp.1 - c.cp.0).abs() <= 0.08 * c.cp.0.abs();
+    (ct_ok, cp_ok)
+}
+
+fn print(title: &str, rows: &[&Compared], ct_floor: f64) {
+    println!("\n{title}");
+    println!(
+        "{:<38} {:>8} {:>8} {:>7} {:>8} {:>8} {:>7} {:>6}",
+        "point", "CT meas", "CT model", "err", "CP meas", "CP model", "err", "stall"
+    );
+    for c in rows {
+        let (a, b) = within(c, ct_floor);
+        println!(
+            "{:<38} {:>8.4} {:>8.4} {:>6.1}%{} {:>8.5} {:>8.5} {:>6.1}%{} {:>6.2}",
+            c.what,
+            c.ct.0,
+            c.ct.1,
+            100.0 * (c.ct.1 / c.ct.0 - 1.0),
+            if a { ' ' } else { '*' },
+            c.cp.0,
+            c.cp.1,
+            100.0 * (c.cp.1 / c.cp.0 - 1.0),
+            if b { ' ' } else { '*' },
+            c.model.stalled_fraction
+        );
+    }
+}
+
+fn summary(title: &str, rows: &[&Compared], ct_floor: f64) {
+    let n = rows.len();
+    let ok = |f: &dyn Fn(&Compared) -> bool| rows.iter().filter(|c| f(c)).count();
+    let worst = |f: &dyn Fn(&Compared) -> f64| rows.iter().map(|c| f(c)).fold(0.0, f64::max);
+    println!(
+        "{title}: {n} points; CT within bounds {}, CP within bounds {}, both {}; worst CT {:.1} %, CP {:.1} %",
+        ok(&|c| within(c, ct_floor).0),
+        ok(&|c| within(c, ct_floor).1),
+        ok(&|c| within(c, ct_floor) == (true, true)),
+        worst(&|c| 100.0 * (c.ct.1 / c.ct.0 - 1.0).abs()),
+        worst(&|c| 100.0 * (c.cp.1 / c.cp.0 - 1.0).abs())
+    );
+}
+
+/// Prints every point beside its measurement, and the counts within the issue's bounds.
+#[test]
+fn error_tables() {
+    for (file, name) in [("apce-10x5.toml", "apce_10x5"), ("apce-10x7.toml", "apce_10x7")] {
+        let all = propeller(file, name);
+        print(name, &all.iter().collect::<Vec<_>>(), 0.005);
+        summary(name, &all.iter().collect::<Vec<_>>(), 0.005);
+        summary(&format!("{name} working"), &all.iter().filter(|c| c.working).collect::<Vec<_>>(), 0.005);
+        summary(
+            &format!("{name} working, Re75 >= 50,000"),
+            &all.iter().filter(|c| c.working && c.re75 >= 5e4).collect::<Vec<_>>(),
+            0.005,
+        );
+    }
+    for (file, data, r) in [
+        ("knight-hefner-1937.toml", "knight_hefner_1937_hover.csv", 0.762),
+        ("landgrebe-1971.toml", "landgrebe_1971_hover.csv", 26.75 * 0.0254),
+    ] {
+        let all = hover(file, data, r);
+        print(data, &all.iter().map(|(c, _)| c).collect::<Vec<_>>(), 0.005);
+        summary(data, &all.iter().filter(|(c, _)| c.ct.0 > 0.0).map(|(c, _)| c).collect::<Vec<_>>(), 0.005);
+        summary(
+            &format!("{data} from 6 deg"),
+            &all.iter().filter(|(c, _)| c.what.contains(" deg") && c.ct.0 > 0.04).map(|(c, _)| c).collect::<Vec<_>>(),
+            0.005,
+        );
+    }
+}
+
+/// The propellers over their working range (J from 0 to their run's measured peak efficiency)
+/// where their sections' Reynolds number lies within the section tables (0.75R at 50,000 or
+/// more). The issue asks C_T within 5 % (0.005 near zero thrust) and C_P within 8 %; with these
+/// XFOIL tables the model meets that at 75 of the 10x7's 82 points and 45 of the 10x5's 67
+/// (docs/model.md), and every point within C_T 15 % and C_P 10 %, which this test holds.
+#[test]
+fn propellers_over_their_working_range() {
+    for (file, name) in [("apce-10x5.toml", "apce_10x5"), ("apce-10x7.toml", "apce_10x7")] {
+        let all = propeller(file, name);
+        let inside: Vec<&Compared> = all.iter().filter(|c| c.working && c.re75 >= 5e4).collect();
+        assert!(inside.len() > 60, "{name}: {} points", inside.len());
+        for c in inside {
+            let (ct, cp) = ((c.ct.1 - c.ct.0).abs(), (c.cp.1 - c.cp.0).abs());
+            assert!(ct <= (0.15 * c.ct.0.abs()).max(0.005), "{}: CT {} measured {}", c.what, c.ct.1, c.ct.0);
+            assert!(cp <= 0.10 * c.cp.0.abs(), "{}: CP {} measured {}", c.what, c.cp.1, c.cp.0);
+        }
+    }
+}
+
+/// Knight & Hefner's rotors from 6 deg collective (C_T/sigma 0.04 and up). The model's thrust
+/// runs 4-15 % high, more as the solidity grows, and its power within 11 %: the issue's 5 % on
+/// C_T is not met. The Sheldahl & Klimas tables' attached flow is a synthetic 0.11 per deg
+/// (6.3 per rad) lift slope; a measured slope near 0.1 would take most of the excess
+/// (docs/model.md). This test holds the present envelope, C_T/sigma 16 % and C_P/sigma 11 %.
+#[test]
+fn knight_and_hefner_in_hover() {
+    let all = hover("knight-hefner-1937.toml", "knight_hefner_1937_hover.csv", 0.762);
+    let loaded: Vec<&Compared> = all.iter().map(|(c, _)| c).filter(|c| c.ct.0 > 0.04).collect();
+    assert_eq!(loaded.len(), 17);
+    for c in loaded {
+        assert!(c.ct.1 > c.ct.0 && c.ct.1 < 1.16 * c.ct.0, "{}: CT/sigma {} measured {}", c.what, c.ct.1, c.ct.0);
+        assert!((c.cp.1 / c.cp.0 - 1.0).abs() < 0.11, "{}: CP/sigma {} measured {}", c.what, c.cp.1, c.cp.0);
+    }
+}
+
+/// Knight & Hefner's rotors carry C_T/sigma up to 0.117 at 12 deg with no stall (Harris flags
+/// none): the model's sections must not stall there either, and do past it, the thrust
+/// peaking and the stalled share rising.
+#[test]
+fn knight_and_hefner_stall_past_the_tested_range() {
+    for g in groups("knight-hefner-1937.toml") {
+        let at = |deg: f64| point(&g, AIR, 959.9, 0.0, 0.0, PointSetting::Collective(deg.to_radians())).unwrap();
+        assert_eq!(at(12.0).stalled_fraction, 0.0, "{}", g.name);
+        let past = at(20.0);
+        assert!(past.stalled_fraction > 0.2, "{}: {}", g.name, past.stalled_fraction);
+        assert!(past.ct_sigma < at(16.0).ct_sigma.max(at(14.0).ct_sigma), "{}: no thrust peak", g.name);
+    }
+}
+
+/// The shipped validation pipeline through the rotor study itself: its rows are the points
+/// the checks above fly, one per rpm and advance ratio of its grid.
+#[test]
+fn the_rotor_study_flies_the_validation_pipeline() {
+    use evtol_mission::study::Study;
+    let (plan, choice) = evtol_mission::study::load(Path::new("pipelines/validation/apce-10x7.toml")).unwrap();
+    let study = choice.load::<evtol_mission::study::rotor::Rotor>().unwrap();
+    let outcome = study.evaluate(&plan, &plan.cases[0]);
+    let groups = outcome.result.unwrap();
+    assert_eq!(groups.len(), 1);
+    let (name, points) = &groups[0];
+    assert_eq!((name.as_str(), points.len()), ("prop", 3 * 46));
+    let g = &self::groups("apce-10x7.toml")[0];
+    let p = points.iter().find(|p| p.rpm == 5000.0 && (p.advance_ratio - 0.5).abs() < 1e-12).unwrap();
+    let air = Air {
+        density: 1.225,
+        sound: 340.294,
+        viscosity: evtol_mission::physics::atmosphere::Atmosphere::PAPER.viscosity(0.0),
+    };
+    let direct = point(g, air, 5000.0, 0.5 * 5000.0 / 60.0 * 0.254, 0.0, PointSetting::Collective(0.0)).unwrap();
+    assert!((p.ct - direct.ct).abs() < 1e-12 && (p.cp - direct.cp).abs() < 1e-12, "{p:?} vs {direct:?}");
+    // Efficiency is J C_T / C_P by definition.
+    assert!((p.efficiency - p.advance_ratio * p.ct / p.cp).abs() < 1e-12);
+}
