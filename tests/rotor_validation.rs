@@ -177,8 +177,8 @@ fn error_tables() {
         print(data, &all.iter().map(|(c, _)| c).collect::<Vec<_>>(), 0.005);
         summary(data, &all.iter().filter(|(c, _)| c.ct.0 > 0.0).map(|(c, _)| c).collect::<Vec<_>>(), 0.005);
         summary(
-            &format!("{data} from 6 deg"),
-            &all.iter().filter(|(c, _)| c.what.contains(" deg") && c.ct.0 > 0.04).map(|(c, _)| c).collect::<Vec<_>>(),
+            &format!("{data} from C_T/sigma 0.04"),
+            &all.iter().filter(|(c, _)| c.ct.0 > 0.04).map(|(c, _)| c).collect::<Vec<_>>(),
             0.005,
         );
     }
@@ -203,8 +203,8 @@ fn propellers_over_their_working_range() {
     }
 }
 
-/// Knight & Hefner's rotors from 6 deg collective (C_T/sigma 0.04 and up). The model's thrust
-/// runs 4-15 % high, more as the solidity grows, and its power within 11 %: the 5 % on
+/// Knight & Hefner's rotors from C_T/sigma 0.04 (6-7 deg collective). The model's thrust runs
+/// 4-15 % high, more as the solidity grows, and its power within 11 %: the 5 % on
 /// C_T is not met. The Sheldahl & Klimas tables' attached flow is a synthetic 0.11 per deg
 /// (6.3 per rad) lift slope; a measured slope near 0.1 would take most of the excess
 /// (docs/model.md). This test holds the present envelope, C_T/sigma 16 % and C_P/sigma 11 %.
