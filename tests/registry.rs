@@ -38,7 +38,9 @@ fn forget(p: &Path) {
 fn each_study_is_named_once_and_owns_its_folders() {
     assert_eq!(study::names(), ["missions", "tilt", "oei", "optimal_transition", "wat", "takeoff", "rotor"]);
     let layout = study::layout();
-    for kind in ["summary", "segments", "traces", "rotors", "tilt", "oei", "optimal", "wat", "volume", "takeoff", "rotor"] {
+    for kind in
+        ["summary", "segments", "traces", "rotors", "tilt", "oei", "optimal", "wat", "volume", "takeoff", "rotor"]
+    {
         assert!(layout.kinds.contains(&kind), "{kind}: {:?}", layout.kinds);
     }
     for table in [
@@ -103,9 +105,14 @@ fn the_study_keys_are_checked_at_load() {
     assert_eq!(field, "optimal.max_pitch_deg");
     assert!(reason.contains("(0, 90]"), "{reason}");
     let (field, reason) = refused("no-rpm", "study = \"rotor\"\n[rotor]\nadvance_ratio = [0.2]\n");
-    assert_eq!((field.as_str(), reason.as_str()), ("rotor.rpm", "missing field (the rotor speeds to test at, rev/min)"));
-    let (field, reason) =
-        refused("both-axial", "study = \"rotor\"\n[rotor]\nrpm = [5000]\nadvance_ratio = [0.2]\naxial_speed_mps = [3]\n");
+    assert_eq!(
+        (field.as_str(), reason.as_str()),
+        ("rotor.rpm", "missing field (the rotor speeds to test at, rev/min)")
+    );
+    let (field, reason) = refused(
+        "both-axial",
+        "study = \"rotor\"\n[rotor]\nrpm = [5000]\nadvance_ratio = [0.2]\naxial_speed_mps = [3]\n",
+    );
     assert_eq!(field, "rotor.axial_speed_mps");
     assert!(reason.contains("not both"), "{reason}");
     let (field, _) = refused("not-a-name", "study = 3\n");

@@ -102,7 +102,11 @@ pub fn point(
         } else {
             f64::NAN
         },
-        efficiency: if axial_speed > 0.0 && thrust > 0.0 && power > 0.0 { thrust * axial_speed / power } else { f64::NAN },
+        efficiency: if axial_speed > 0.0 && thrust > 0.0 && power > 0.0 {
+            thrust * axial_speed / power
+        } else {
+            f64::NAN
+        },
         collective,
         stalled_fraction: l.stalled,
         status,
