@@ -14,8 +14,9 @@ use std::f64::consts::PI;
 
 /// Annuli the blade is cut into (half-cosine spacing, finer at the tip where the loss acts).
 pub const ANNULI: usize = 24;
-/// Azimuth stations per revolution in edgewise flight (uniform; none needed at mu = 0).
-pub const AZIMUTHS: usize = 16;
+/// Azimuth stations per revolution in edgewise flight (uniform, exact for the harmonics up to
+/// the 11th; none needed at mu = 0).
+pub const AZIMUTHS: usize = 12;
 /// Local Mach number up to which the Prandtl-Glauert factor is applied; above it held there
 /// (the rule diverges at M = 1; sections past it are beyond the drag rise the polar knows).
 pub const GLAUERT_MACH_CAP: f64 = 0.8;
@@ -33,20 +34,51 @@ pub struct Station {
     pub polar: usize,
 }
 
+/// A polar resampled on a uniform grid of angles over the full circle, read by one index and
+/// one linear interpolation instead of a search (the blade loop reads it some 10^4 times a
+/// solution). At `GRID_DEG` spacing it departs from the polar only near the polar's own
+/// points, by at most the change of slope there times a quarter of the spacing.
+#[derive(Debug, Clone)]
+struct Grid {
+    /// (c_l, c_d) at -180 deg + i GRID_DEG, the last at +180 deg.
+    values: Vec<(f64, f64)>,
+}
+
+/// The angle step of a section's resampled polar, deg.
+pub const GRID_DEG: f64 = 0.1;
+
+impl Grid {
+    fn of(polar: &Polar) -> Self {
+        let n = (360.0 / GRID_DEG).round() as usize;
+        let values = (0..=n).map(|i| polar.coefficients((-180.0 + GRID_DEG * i as f64).to_radians())).collect();
+        Grid { values }
+    }
+
+    fn at(&self, alpha: f64) -> (f64, f64) {
+        let a = alpha.to_degrees();
+        let a = if (-180.0..180.0).contains(&a) { a } else { a - 360.0 * ((a + 180.0) / 360.0).floor() };
+        let x = (a + 180.0) / GRID_DEG;
+        let i = (x as usize).min(self.values.len() - 2);
+        let f = x - i as f64;
+        let (p, q) = (self.values[i], self.values[i + 1]);
+        (p.0 + f * (q.0 - p.0), p.1 + f * (q.1 - p.1))
+    }
+}
+
 /// A blade section's polars at one or more Reynolds numbers: between two tables its
 /// coefficients are interpolated linearly in ln Re at the section's own Reynolds number, beyond
 /// the ends the nearest table holds (as CCBlade's and NDARC's tabulated sections do).
 #[derive(Debug, Clone)]
 pub struct Section {
-    /// (ln Re, polar, stall angle rad), by increasing Re.
-    tables: Vec<(f64, Polar, f64)>,
+    /// (ln Re, polar resampled, stall angle rad), by increasing Re.
+    tables: Vec<(f64, Grid, f64)>,
 }
 
 impl Section {
     /// A section of one polar, whatever the Reynolds number.
     pub fn one(polar: Polar) -> Self {
         let stall = polar.stall_alpha();
-        Section { tables: vec![(0.0, polar, stall)] }
+        Section { tables: vec![(0.0, Grid::of(&polar), stall)] }
     }
 
     /// A section of polars at strictly increasing positive Reynolds numbers.
@@ -59,7 +91,7 @@ impl Section {
                 .into_iter()
                 .map(|(re, p)| {
                     let stall = p.stall_alpha();
-                    (re.ln(), p, stall)
+                    (re.ln(), Grid::of(&p), stall)
                 })
                 .collect(),
         })
@@ -81,11 +113,11 @@ impl Section {
     /// (c_l, c_d) at angle of attack `alpha` (rad) and ln Re.
     pub fn coefficients(&self, alpha: f64, ln_re: f64) -> (f64, f64) {
         let (i, j, w) = self.bracket(ln_re);
-        let (cl, cd) = self.tables[i].1.coefficients(alpha);
+        let (cl, cd) = self.tables[i].1.at(alpha);
         if w == 0.0 {
             return (cl, cd);
         }
-        let (cl1, cd1) = self.tables[j].1.coefficients(alpha);
+        let (cl1, cd1) = self.tables[j].1.at(alpha);
         (cl + w * (cl1 - cl), cd + w * (cd1 - cd))
     }
 
@@ -346,7 +378,8 @@ fn ring(blade: &Blade, e: &Element, theta: f64, flow: &Flow, li: f64, k: (f64, f
             if blade.by_re && flow.reynolds > 0.0 { (flow.reynolds * u * e.chord).ln() } else { f64::NEG_INFINITY };
         let (cl, cd, stall) = blade.section(e, alpha, ln_re);
         let cl = cl * glauert(flow.tip_mach * u);
-        let (s, c) = phi.sin_cos();
+        // sin and cos of the inflow angle from the velocity's own components.
+        let (s, c) = if u > 0.0 { (up / u, ut / u) } else { (0.0, 1.0) };
         // Blade element (Leishman 2006, Ch. 3): dC_T = sigma/2 U^2 (c_l cos phi - c_d sin phi) dr,
         // the in-plane force sigma/2 U^2 (c_l sin phi + c_d cos phi) dr, dC_Q its moment r.
         let dt = 0.5 * e.sigma * u2 * (cl * c - cd * s);
@@ -370,8 +403,17 @@ fn ring(blade: &Blade, e: &Element, theta: f64, flow: &Flow, li: f64, k: (f64, f
 
 /// The annulus's induced inflow: the root of g(l) = l - lambda_i(dC_T(l) / (2 F r)), which
 /// rises with l wherever the sections are below stall (more inflow, less angle, less thrust).
-/// The bracket [0, g's first guess] holds a root there; past stall it is widened until it does.
-fn solve_annulus(blade: &Blade, e: &Element, theta: f64, flow: &Flow, k: (f64, f64), azimuths: usize) -> f64 {
+/// From a guess (the previous pass's root) the bracket is stepped out from it; without one,
+/// [0, g's first guess] holds a root below stall, and past stall it is widened until it does.
+fn solve_annulus(
+    blade: &Blade,
+    e: &Element,
+    theta: f64,
+    flow: &Flow,
+    k: (f64, f64),
+    azimuths: usize,
+    guess: Option<f64>,
+) -> f64 {
     let nb = blade.blades as f64;
     let target = |li: f64| {
         let t = ring(blade, e, theta, flow, li, k, azimuths).thrust;
@@ -379,19 +421,44 @@ fn solve_annulus(blade: &Blade, e: &Element, theta: f64, flow: &Flow, k: (f64, f
         annulus_inflow(t / (2.0 * f * e.r), flow.mu, flow.lambda_c)
     };
     let g = |li: f64| li - target(li);
-    let first = target(0.0);
-    if first == 0.0 {
-        return 0.0;
-    }
-    let (mut a, mut b) = (0.0, first);
-    let (mut ga, mut gb) = (-first, g(first));
-    let mut widen = 0;
-    while ga * gb > 0.0 && widen < 40 {
-        a = b;
-        ga = gb;
-        b *= 2.0;
-        gb = g(b);
-        widen += 1;
+    let (mut a, mut ga, mut b, mut gb);
+    match guess {
+        Some(x) => {
+            a = x;
+            ga = g(x);
+            if ga == 0.0 {
+                return x;
+            }
+            // g rises with l: a negative g means the root lies above.
+            let mut step = (0.05 * x.abs()).max(1e-5) * if ga < 0.0 { 1.0 } else { -1.0 };
+            b = x + step;
+            gb = g(b);
+            let mut widen = 0;
+            while ga * gb > 0.0 && widen < 40 {
+                a = b;
+                ga = gb;
+                step *= 2.0;
+                b += step;
+                gb = g(b);
+                widen += 1;
+            }
+        }
+        None => {
+            let first = target(0.0);
+            if first == 0.0 {
+                return 0.0;
+            }
+            (a, b) = (0.0, first);
+            (ga, gb) = (-first, g(first));
+            let mut widen = 0;
+            while ga * gb > 0.0 && widen < 40 {
+                a = b;
+                ga = gb;
+                b *= 2.0;
+                gb = g(b);
+                widen += 1;
+            }
+        }
     }
     if ga * gb > 0.0 {
         return b;
@@ -442,16 +509,19 @@ pub fn loads(blade: &Blade, theta: f64, flow: &Flow) -> Loads {
     let mut inflows = [0.0; ANNULI];
     for pass in 0..6 {
         for (li, e) in inflows.iter_mut().zip(&blade.elements) {
-            *li = solve_annulus(blade, e, theta, flow, k, azimuths);
+            *li = solve_annulus(blade, e, theta, flow, k, azimuths, (pass > 0).then_some(*li));
+        }
+        if azimuths == 1 {
+            break;
         }
         let mean =
             flow.lambda_c + blade.elements.iter().zip(&inflows).map(|(e, l)| 2.0 * e.r * e.dr * l).sum::<f64>() / area;
         let next = drees(flow.mu, mean);
         let moved = (next.0 - k.0).abs() + (next.1 - k.1).abs();
-        k = next;
-        if azimuths == 1 || (pass > 0 && moved < 1e-4) {
+        if moved < 1e-4 {
             break;
         }
+        k = next;
     }
     let mut out = Loads::default();
     let blade_area: f64 = blade.elements.iter().map(|e| e.sigma * e.dr).sum();
@@ -567,6 +637,25 @@ mod tests {
     }
 
     const HOVER: Flow = Flow { mu: 0.0, lambda_c: 0.0, tip_mach: 0.0, reynolds: 0.0 };
+
+    #[test]
+    fn the_resampled_polar_is_the_polar() {
+        // At every grid angle exactly, and between within the spacing's share of the polar's
+        // change of slope (a linear polar: exact everywhere it is linear).
+        let p = linear_polar(0.01);
+        let s = Section::one(p.clone());
+        for d in [-170.0, -12.0, -3.05, 0.0, 0.04, 7.33, 11.95, 45.0, 179.95] {
+            let a = f64::to_radians(d);
+            let ((c0, d0), (c1, d1)) = (p.coefficients(a), s.coefficients(a, 0.0));
+            assert!((c0 - c1).abs() < 2e-3 && (d0 - d1).abs() < 2e-3, "{d}: {c0} {d0} vs {c1} {d1}");
+        }
+        for d in [-11.0, -2.5, 0.3, 6.7] {
+            let a = f64::to_radians(d);
+            assert!((p.coefficients(a).0 - s.coefficients(a, 0.0).0).abs() < 1e-9, "{d}");
+        }
+        // Past +/-180 the angle wraps.
+        assert_eq!(s.coefficients(f64::to_radians(190.0), 0.0), s.coefficients(f64::to_radians(-170.0), 0.0));
+    }
 
     #[test]
     fn prandtl_loss_vanishes_inboard_and_is_total_at_the_tip() {
