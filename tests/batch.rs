@@ -297,7 +297,25 @@ fn at_a_blade_loading_limit_of_0_2_the_alia_reserve_stalls_in_its_climb() {
             panic!("loads")
         };
         for m in &results {
+            // Every step's blade loading is in the trace; it passes the limit exactly at the
+            // steps flagged blade_stall, where even the rated tip speed leaves it above 0.2.
+            use evtol_mission::mission::fly::flag::BLADE_STALL;
+            let mut stalled = 0;
+            for s in &m.segments {
+                for (i, &f) in s.trace.flags.iter().enumerate() {
+                    let most = s.trace.groups.iter().map(|g| g.ct_sigma[i]).fold(0.0, f64::max);
+                    assert_eq!(
+                        f & BLADE_STALL != 0,
+                        most > 0.2 * (1.0 + 1e-12),
+                        "{} {:?} step {i}: {most}",
+                        aircraft.id,
+                        s.kind
+                    );
+                    stalled += usize::from(f & BLADE_STALL != 0);
+                }
+            }
             let stalls = aircraft.id == "alia-250-like" && m.mission == evtol_mission::vocab::Mission::Reserve;
+            assert_eq!(stalled > 0, stalls, "{} {}", aircraft.id, m.mission.name());
             if stalls {
                 assert_eq!(m.reason, "blade_stall in transition_climb (434 steps from t = 20.2 s)");
             } else {

@@ -709,6 +709,7 @@ pub fn first_non_finite(r: &MissionResult) -> Option<String> {
                             &g.motion,
                             &g.total,
                             &g.tip_speed,
+                            &g.ct_sigma,
                         ]
                         .iter()
                         .any(|v| !all_finite(v))

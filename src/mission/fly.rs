@@ -76,6 +76,8 @@ pub struct GroupTrace {
     pub total: Vec<f64>,
     /// Tip speed, m/s (0 when stopped).
     pub tip_speed: Vec<f64>,
+    /// Blade loading C_T / sigma at that tip speed (0 when stopped).
+    pub ct_sigma: Vec<f64>,
 }
 
 /// A segment's time history, as columns (SI units, angles in rad).
@@ -560,6 +562,7 @@ fn record(
             gt.motion.push(p.motion * n);
             gt.total.push(p.total * n);
             gt.tip_speed.push(if op.thrust < crate::physics::rotor::STOPPED_N { 0.0 } else { vt });
+            gt.ct_sigma.push(p.ct / g.rotor.solidity);
         }
         power += p.total * n;
     }
@@ -599,6 +602,7 @@ fn empty_trace(aircraft: &Aircraft, capacity: usize) -> Trace {
         motion: Vec::with_capacity(capacity),
         total: Vec::with_capacity(capacity),
         tip_speed: Vec::with_capacity(capacity),
+        ct_sigma: Vec::with_capacity(capacity),
     };
     Trace { groups: aircraft.groups.iter().map(|_| group()).collect(), ..Trace::default() }
 }
