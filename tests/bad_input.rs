@@ -165,3 +165,57 @@ fn solidity_and_chord_must_agree_through_eq_6() {
     assert!(out.status.success(), "agreeing values load: {}", String::from_utf8_lossy(&out.stderr));
     assert_one_line("chordbad", &with_chord("0.2"), "rotors[0].solidity", "disagrees with Eq. 6");
 }
+
+/// A blade-element rotor file's blade: each bad field named, with why, on one line.
+#[test]
+fn a_bad_blade_names_its_field() {
+    let good = std::fs::read_to_string("catalog/validation/knight-hefner-1937.toml").unwrap();
+    let one = good.split("\n[[rotors]]").take(2).collect::<Vec<_>>().join("\n[[rotors]]");
+    // The scratch folder has no validation airfoils: point the blade at the shipped wing section.
+    let one = one.replace(
+        "airfoil = { reynolds = [160000, 360000], tables = [\"airfoils/naca0015_sheldahl_klimas_re160000.csv\", \"airfoils/naca0015_sheldahl_klimas_re360000.csv\"] }",
+        "airfoil = \"airfoils/du96_w180.csv\"",
+    );
+    assert_eq!(check_text("goodblade", &one), (0, String::new()));
+    for (name, from, to, field, reason) in [
+        (
+            "bladechords",
+            "chord_over_r = [0.066667, 0.066667]",
+            "chord_over_r = [0.066667]",
+            "rotors[0].blade.chord_over_r",
+            "has 1 values for 2 stations",
+        ),
+        ("bladecut", "root_cutout = 0.15", "root_cutout = 0.95", "rotors[0].blade.root_cutout", "must be within"),
+        (
+            "bladeorder",
+            "r_over_r = [0.15, 1.0]",
+            "r_over_r = [1.0, 0.15]",
+            "rotors[0].blade.r_over_r",
+            "increase strictly",
+        ),
+        (
+            "bladecoll",
+            "collective_deg = [-5, 25]",
+            "collective_deg = [25, -5]",
+            "rotors[0].blade.collective_deg",
+            "[least, most]",
+        ),
+        (
+            "bladeairfoil",
+            "airfoil = \"airfoils/du96_w180.csv\"",
+            "airfoil = \"airfoils/nope.csv\"",
+            "rotors[0].blade.airfoil",
+            "cannot read",
+        ),
+        (
+            "blademodel",
+            "model = \"blade_element\"",
+            "model = \"momentum\"",
+            "rotors[0].blade",
+            "applies to model = \"blade_element\" only",
+        ),
+    ] {
+        assert!(one.contains(from), "{name}: {from}");
+        assert_one_line(name, &one.replacen(from, to, 1), field, reason);
+    }
+}

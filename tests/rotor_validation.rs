@@ -257,3 +257,24 @@ fn the_rotor_study_flies_the_validation_pipeline() {
     // Efficiency is J C_T / C_P by definition.
     assert!((p.efficiency - p.advance_ratio * p.ct / p.cp).abs() < 1e-12);
 }
+
+/// A thrust asked of the stand is made by the collective within the blade's range; past the
+/// range's peak the row is `blade_stall` at that peak, the most the blades make.
+#[test]
+fn a_thrust_is_made_by_collective_or_the_row_stalls() {
+    let g = &groups("knight-hefner-1937.toml")[0];
+    let made = point(g, AIR, 959.9, 0.0, 0.0, PointSetting::Thrust(50.0)).unwrap();
+    assert_eq!(made.status, "ok");
+    assert!((made.thrust - 50.0).abs() < 1e-6, "{made:?}");
+    assert_eq!(made.asked_thrust, Some(50.0));
+    // The same collective, set directly, makes the same thrust.
+    let again = point(g, AIR, 959.9, 0.0, 0.0, PointSetting::Collective(made.collective)).unwrap();
+    assert!((again.thrust - 50.0).abs() < 1e-6);
+    // 1 kN is past the 2-blade rotor's peak: C_T/sigma about 0.143 (at 14.5 deg), that is
+    // 0.143 x 0.04244 x rho pi R^2 (Omega R)^2 = 0.143 x 0.04244 x 1.225 x 1.824 x 76.6^2 = 79 N.
+    let most = point(g, AIR, 959.9, 0.0, 0.0, PointSetting::Thrust(1000.0)).unwrap();
+    assert_eq!(most.status, "blade_stall");
+    assert!(most.thrust > 75.0 && most.thrust < 83.0, "{most:?}");
+    let below = point(g, AIR, 959.9, 0.0, 0.0, PointSetting::Thrust(60.0)).unwrap();
+    assert!(below.collective < most.collective);
+}
