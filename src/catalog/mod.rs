@@ -5,8 +5,9 @@ pub mod spec;
 
 use crate::physics::airfoil::{viterna_cd_max, Polar, PolarPoint};
 use crate::physics::battery::{Cell, Pack, Thermal};
-use crate::physics::blade::{Blade, Section, Station};
+use crate::physics::blade::{Blade, Flow, Section, Station};
 use crate::physics::rotor::{tip_speed, OperatingPoint, Rotor, RotorPower, SpeedLaw, TipSpeedMode};
+use crate::physics::rotor_map::{direct, MapPoint, RotorMap};
 use crate::physics::trim::{GroupGeometry, Layout, Role, MAX_UNKNOWNS};
 use crate::physics::wing::Wing;
 use crate::vocab::{Landing, Num};
@@ -125,12 +126,98 @@ pub struct RotorGroup {
     pub blade: Option<Arc<BladeModel>>,
 }
 
-/// A blade-element rotor: its blade and the collective range it is flown within.
-#[derive(Debug, Clone)]
+/// A blade-element rotor: its blade and the collective range it is flown within, and its map
+/// (`physics::rotor_map`), tabulated the first time a step reads it and shared by every
+/// aircraft built from the same blade in this process.
+#[derive(Debug)]
 pub struct BladeModel {
     pub blade: Blade,
     /// Least and most collective, rad.
     pub collective: (f64, f64),
+    /// Rated tip speed, m/s, and radius, m: the map's tip Mach and Reynolds numbers.
+    tip_speed: f64,
+    radius: f64,
+    /// What the map depends on, as text: the group's blade as written and its polars' files.
+    key: String,
+    map: std::sync::OnceLock<Arc<RotorMap>>,
+}
+
+/// Maps built in this process, by `BladeModel::key`.
+static MAPS: std::sync::OnceLock<std::sync::Mutex<std::collections::HashMap<String, Arc<RotorMap>>>> =
+    std::sync::OnceLock::new();
+
+impl BladeModel {
+    /// The blade's map at its rated tip speed in the ISA sea-level air (tip Mach and Reynolds
+    /// number held there: a flight's own air differs by a few per cent in each), built once.
+    pub fn map(&self) -> &Arc<RotorMap> {
+        self.map.get_or_init(|| {
+            let cache = MAPS.get_or_init(Default::default);
+            if let Some(m) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&self.key) {
+                return m.clone();
+            }
+            let (density, viscosity) = (1.225, 1.7894e-5);
+            let map = Arc::new(RotorMap::build(
+                &self.blade,
+                self.collective.0,
+                self.collective.1,
+                self.tip_speed / SEA_LEVEL_SOUND_MPS,
+                density * self.tip_speed * self.radius / viscosity,
+            ));
+            cache.lock().unwrap_or_else(|e| e.into_inner()).insert(self.key.clone(), map.clone());
+            map
+        })
+    }
+
+    /// The flow of a rotor at `op`, over its rated tip speed, as its map was built for.
+    fn flow(&self, op: &OperatingPoint) -> Flow {
+        let vt = self.tip_speed;
+        Flow {
+            mu: op.inplane_velocity.abs() / vt,
+            lambda_c: op.axial_velocity / vt,
+            tip_mach: vt / SEA_LEVEL_SOUND_MPS,
+            reynolds: 1.225 * vt * self.radius / 1.7894e-5,
+        }
+    }
+
+    /// Power of one rotor at an operating point, at its rated tip speed, by its map in climb,
+    /// hover and level flight, solved directly in descent and off the map: (power, blade stall:
+    /// a thrust the collective range cannot make).
+    pub fn power(&self, rotor: &Rotor, op: &OperatingPoint) -> (RotorPower, bool) {
+        if op.thrust < crate::physics::rotor::STOPPED_N {
+            return (RotorPower::default(), false);
+        }
+        let vt = self.tip_speed;
+        let area = rotor.disk_area();
+        let ct = op.thrust / (op.density * area * vt * vt);
+        let flow = self.flow(op);
+        // In descent the induced velocity turns from momentum theory to the vortex-ring curve
+        // within a fraction of the map's spacing: there the blade is solved directly.
+        let point = if flow.lambda_c < 0.0 { MapPoint::Outside } else { self.map().at(ct, flow.mu, flow.lambda_c) };
+        let (cp, cpi, made) = match point {
+            MapPoint::Made { cp, cp_induced, .. } => (cp, cp_induced, true),
+            MapPoint::Stalled { cp, cp_induced, .. } | MapPoint::Below { cp, cp_induced, .. } => {
+                (cp, cp_induced, false)
+            }
+            MapPoint::Outside => direct(&self.blade, ct, &flow, self.collective.0, self.collective.1),
+        };
+        let scale = op.density * area * vt * vt * vt;
+        let (induced, motion) = (cpi * scale, ct * flow.lambda_c * scale);
+        let vh = rotor.hover_induced_velocity(op.thrust, op.density);
+        let descent_ratio = op.axial_velocity / vh;
+        let power = RotorPower {
+            induced,
+            profile: cp * scale - induced - motion,
+            motion,
+            total: (cp * scale).max(0.0),
+            ct,
+            inflow: flow.lambda_c + cpi / ct,
+            advance: flow.mu,
+            vortex_ring: descent_ratio < crate::physics::rotor::VRS_ONSET
+                && descent_ratio > -2.0
+                && op.inplane_velocity < vh,
+        };
+        (power, !made)
+    }
 }
 
 /// Mean blade lift coefficient 6 C_T / sigma of about 0.84 is where blade stall sets in on
@@ -145,6 +232,10 @@ impl RotorGroup {
     /// Power of one rotor of the group at an operating point, at the tip speed its law sets:
     /// (power, tip speed m/s, blade stall).
     pub fn power(&self, op: &OperatingPoint) -> (RotorPower, f64, bool) {
+        if let Some(b) = &self.blade {
+            let (p, stall) = b.power(&self.rotor, op);
+            return (p, self.rotor.tip_speed, stall);
+        }
         let (vt, stall) = tip_speed(&self.rotor, &self.speed, op.thrust, op.inplane_velocity, op.density);
         (Rotor { tip_speed: vt, ..self.rotor }.power(op), vt, stall)
     }
@@ -645,7 +736,21 @@ fn rotor_group(path: &Path, at: &str, g: &RotorGroupSpec) -> Result<RotorGroup, 
     let diameter = within(&f("diameter_m"), g.diameter_m, 0.05, 50.0, "0.05 to 50 m")?;
     let radius = diameter / 2.0;
     let blade = match (g.model, &g.blade) {
-        (RotorModel::BladeElement, Some(b)) => Some(blade(path, &f("blade"), b, g.blades, radius)?),
+        (RotorModel::BladeElement, Some(b)) => {
+            if g.tip_speed_mode != TipSpeedMode::Constant {
+                return Err((
+                    f("tip_speed_mode"),
+                    "a blade-element rotor holds its rated tip speed and sets its collective: \"constant\" only".into(),
+                ));
+            }
+            if g.max_ct_sigma.is_some() {
+                return Err((
+                    f("max_ct_sigma"),
+                    "a blade-element rotor's sections set its stall: give no limit".into(),
+                ));
+            }
+            Some(blade(path, &f("blade"), b, g.blades, radius, g.tip_speed_mps)?)
+        }
         (RotorModel::BladeElement, None) => {
             return Err((f("blade"), "missing table (model = \"blade_element\" needs the blade's geometry)".into()))
         }
@@ -743,7 +848,14 @@ fn rotor_group(path: &Path, at: &str, g: &RotorGroupSpec) -> Result<RotorGroup, 
 }
 
 /// A `[rotors.blade]` table checked and cut into annuli, its polars read (`at`: its field).
-fn blade(path: &Path, at: &str, b: &spec::BladeSpec, blades: u32, radius: f64) -> Result<BladeModel, (String, String)> {
+fn blade(
+    path: &Path,
+    at: &str,
+    b: &spec::BladeSpec,
+    blades: u32,
+    radius: f64,
+    tip_speed: f64,
+) -> Result<BladeModel, (String, String)> {
     let f = |name: &str| format!("{at}.{name}");
     let n = b.r_over_r.len();
     if n < 2 {
@@ -768,8 +880,10 @@ fn blade(path: &Path, at: &str, b: &spec::BladeSpec, blades: u32, radius: f64) -
     // Viterna's 90-deg drag for the blade's aspect ratio: its span over its mean chord.
     let mean_chord = chords.iter().sum::<f64>() / n as f64;
     let aspect = (1.0 - root_cutout) / mean_chord.max(1e-6);
+    let texts = std::cell::RefCell::new(String::new());
     let polar = |rel: &str| -> Result<Polar, (String, String)> {
         let file = catalog_file(path, rel).map_err(|r| (f("airfoil"), r))?;
+        texts.borrow_mut().push_str(&read_text(&file, MAX_FILE_BYTES).unwrap_or_default());
         let points = read_airfoil(&file).map_err(|r| (f("airfoil"), r))?;
         Polar::new(points, viterna_cd_max(aspect)).map_err(|e| (f("airfoil"), format!("{}: {e}", file.display())))
     };
@@ -834,7 +948,15 @@ fn blade(path: &Path, at: &str, b: &spec::BladeSpec, blades: u32, radius: f64) -
             format!("[{}, {}] must be [least, most] within -45..60 deg", Num(lo), Num(hi)),
         ));
     }
-    Ok(BladeModel { blade, collective: (lo.to_radians(), hi.to_radians()) })
+    let key = format!("{b:?} {blades} {radius} {tip_speed}\n{}", texts.borrow());
+    Ok(BladeModel {
+        blade,
+        collective: (lo.to_radians(), hi.to_radians()),
+        tip_speed,
+        radius,
+        key,
+        map: std::sync::OnceLock::new(),
+    })
 }
 
 /// A rotor file's groups, validated (a test stand's: no aircraft round them).

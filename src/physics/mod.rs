@@ -6,6 +6,7 @@ pub mod atmosphere;
 pub mod battery;
 pub mod blade;
 pub mod rotor;
+pub mod rotor_map;
 pub mod trim;
 pub mod wing;
 

@@ -271,10 +271,11 @@ pub fn settings<T: serde::de::DeserializeOwned + Default>(value: Option<toml::Va
 /// main cruise trims at zero pitch, thrust horizontal and the wing carrying the whole weight).
 pub fn resolved(plan: &Plan, case: &Case) -> Result<(Aircraft, MissionParams), String> {
     let (mut aircraft, params) = plan.resolve(case)?;
-    if let Some(g) = aircraft.groups.iter().find(|g| g.blade.is_some()) {
+    if let Some(g) = aircraft.groups.iter().find(|g| g.blade.as_ref().is_some_and(|b| b.collective.0 >= b.collective.1))
+    {
         return Err(format!(
-            "{}: rotors.{}.model = \"blade_element\": a blade-element rotor is flown by study = \"rotor\" only \
-             for now; a mission's rotors take model = \"momentum\"",
+            "{}: rotors.{}.blade.collective_deg: a fixed-pitch blade makes one thrust at its one tip speed; a \
+             mission's blade-element rotor needs a collective range (variable speed is the momentum model's only)",
             plan.aircraft[case.aircraft].path.display(),
             g.name
         ));

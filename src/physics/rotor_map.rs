@@ -1,0 +1,201 @@
+//! A blade-element rotor tabulated once, read per step: its thrust, power and induced power
+//! over a grid of advance ratio, axial inflow and collective, at one tip Mach and Reynolds
+//! number, read by cubic Lagrange interpolation (Press et al., Numerical Recipes, 3rd ed.,
+//! Sec. 3.2) in the flow and in the collective, the collective solved for the thrust asked.
+//! A state outside the grid is the caller's to solve directly (`blade::collective_for`).
+
+use super::blade::{collective_for, loads, Blade, Collective, Flow};
+use rayon::prelude::*;
+
+/// The grid's advance ratios: 0 to `MU_MAX` in steps of `MU_STEP`.
+pub const MU_STEP: f64 = 0.025;
+pub const MU_MAX: f64 = 0.5;
+/// Its axial inflow ratios: hover to `LC_MAX` (climb, a propeller's cruise). Descent is left
+/// to the direct solution: there the vortex-ring curve takes over from momentum theory within a
+/// fraction of any spacing a map could afford.
+pub const LC_MIN: f64 = 0.0;
+pub const LC_MAX: f64 = 0.5;
+pub const LC_STEP: f64 = 0.05;
+/// Its collective step at most, rad (1 deg).
+pub const THETA_STEP: f64 = std::f64::consts::PI / 180.0;
+/// Most collectives of a column (a 63-deg range at 1 deg).
+const MAX_THETAS: usize = 64;
+
+/// A rotor's loads over the grid.
+#[derive(Debug, Clone)]
+pub struct RotorMap {
+    n_mu: usize,
+    n_lc: usize,
+    theta0: f64,
+    theta_step: f64,
+    n_theta: usize,
+    /// Per node (mu, lambda_c, collective), mu-major: C_T, the power the rotor needs
+    /// C_Q + mu C_H (its torque, and its H-force's work, which a trim along the shaft leaves
+    /// out), and the induced part.
+    ct: Vec<f64>,
+    cp: Vec<f64>,
+    cpi: Vec<f64>,
+}
+
+/// What the map reads for a thrust in a flow.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MapPoint {
+    /// Made: the power coefficient (C_Q + mu C_H), its induced part, the collective (rad).
+    Made { cp: f64, cp_induced: f64, collective: f64 },
+    /// Past the most the collective range makes there: the most, and the power at it.
+    Stalled { max_ct: f64, cp: f64, cp_induced: f64 },
+    /// Below the least the range makes: the least, and the power at it.
+    Below { min_ct: f64, cp: f64, cp_induced: f64 },
+    /// The flow is outside the grid.
+    Outside,
+}
+
+/// The 4 nodes of a uniform axis (start `x0`, step `h`, `n` nodes) about x, and their
+/// Lagrange weights; the window is held inside the axis at its ends.
+fn lagrange4(x: f64, x0: f64, h: f64, n: usize) -> (usize, [f64; 4]) {
+    let t = (x - x0) / h;
+    let start = (t.floor() as isize - 1).clamp(0, n as isize - 4) as usize;
+    let u = t - start as f64;
+    // Nodes at 0, 1, 2, 3 in units of h.
+    let w = [
+        -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0,
+        u * (u - 2.0) * (u - 3.0) / 2.0,
+        -u * (u - 1.0) * (u - 3.0) / 2.0,
+        u * (u - 1.0) * (u - 2.0) / 6.0,
+    ];
+    (start, w)
+}
+
+impl RotorMap {
+    /// Tabulates a blade over the grid, its collectives spanning `[lo, hi]` (rad, lo < hi) in
+    /// steps of at most 1 deg, at tip Mach `tip_mach` and tip Reynolds number per chord
+    /// `reynolds` (`blade::Flow`). Nodes are solved in parallel.
+    pub fn build(blade: &Blade, lo: f64, hi: f64, tip_mach: f64, reynolds: f64) -> Self {
+        let n_mu = (MU_MAX / MU_STEP).round() as usize + 1;
+        let n_lc = ((LC_MAX - LC_MIN) / LC_STEP).round() as usize + 1;
+        let n_theta = (((hi - lo) / THETA_STEP).ceil() as usize + 1).clamp(4, MAX_THETAS);
+        let theta_step = (hi - lo) / (n_theta - 1) as f64;
+        let nodes: Vec<(f64, f64, f64)> = (0..n_mu * n_lc * n_theta)
+            .into_par_iter()
+            .map(|i| {
+                let (k, j, m) = (i % n_theta, (i / n_theta) % n_lc, i / (n_theta * n_lc));
+                let flow = Flow { mu: m as f64 * MU_STEP, lambda_c: LC_MIN + j as f64 * LC_STEP, tip_mach, reynolds };
+                let l = loads(blade, lo + k as f64 * theta_step, &flow);
+                (l.ct, l.cp + flow.mu * l.ch, l.cp_induced)
+            })
+            .collect();
+        RotorMap {
+            n_mu,
+            n_lc,
+            theta0: lo,
+            theta_step,
+            n_theta,
+            ct: nodes.iter().map(|n| n.0).collect(),
+            cp: nodes.iter().map(|n| n.1).collect(),
+            cpi: nodes.iter().map(|n| n.2).collect(),
+        }
+    }
+
+    /// Nodes in the map.
+    pub fn nodes(&self) -> usize {
+        self.ct.len()
+    }
+
+    /// Whether a flow lies on the grid.
+    pub fn covers(&self, mu: f64, lambda_c: f64) -> bool {
+        (0.0..=MU_MAX).contains(&mu) && (LC_MIN..=LC_MAX).contains(&lambda_c)
+    }
+
+    /// The power for thrust coefficient `ct` at advance ratio `mu` and axial inflow `lambda_c`:
+    /// each collective's column interpolated in the flow, then the collective that makes `ct`
+    /// (the lowest, below the column's peak) and the power there, both cubic in the collective.
+    pub fn at(&self, ct: f64, mu: f64, lambda_c: f64) -> MapPoint {
+        if !self.covers(mu, lambda_c) {
+            return MapPoint::Outside;
+        }
+        let (m0, wm) = lagrange4(mu, 0.0, MU_STEP, self.n_mu);
+        let (l0, wl) = lagrange4(lambda_c, LC_MIN, LC_STEP, self.n_lc);
+        let n = self.n_theta;
+        let mut col = [[0.0f64; 3]; MAX_THETAS];
+        for (a, wa) in wm.iter().enumerate() {
+            for (b, wb) in wl.iter().enumerate() {
+                let w = wa * wb;
+                let base = ((m0 + a) * self.n_lc + l0 + b) * n;
+                for (k, c) in col.iter_mut().enumerate().take(n) {
+                    c[0] += w * self.ct[base + k];
+                    c[1] += w * self.cp[base + k];
+                    c[2] += w * self.cpi[base + k];
+                }
+            }
+        }
+        let col = &col[..n];
+        if ct < col[0][0] {
+            return MapPoint::Below { min_ct: col[0][0], cp: col[0][1], cp_induced: col[0][2] };
+        }
+        // The lowest collective that makes the thrust: the first node at or past it.
+        let Some(k) = (1..n).find(|&i| col[i][0] >= ct) else {
+            let peak = col.iter().fold(col[0], |p, c| if c[0] > p[0] { *c } else { p });
+            return MapPoint::Stalled { max_ct: peak[0], cp: peak[1], cp_induced: peak[2] };
+        };
+        // Newton on the cubic through the 4 nodes about [k-1, k], from the linear estimate.
+        let start = (k as isize - 2).clamp(0, n as isize - 4) as usize;
+        let cubic = |u: f64, q: usize| {
+            let (_, w) = lagrange4(start as f64 + u, 0.0, 1.0, n);
+            (0..4).map(|i| w[i] * col[start + i][q]).sum::<f64>()
+        };
+        let (a, b) = (col[k - 1][0], col[k][0]);
+        let mut u = (k - 1 - start) as f64 + if b > a { (ct - a) / (b - a) } else { 1.0 };
+        let (lo, hi) = ((k - 1 - start) as f64, (k - start) as f64);
+        for _ in 0..4 {
+            let f = cubic(u, 0) - ct;
+            let d = (cubic(u + 1e-4, 0) - cubic(u - 1e-4, 0)) / 2e-4;
+            if d <= 0.0 {
+                break;
+            }
+            u = (u - f / d).clamp(lo, hi);
+        }
+        MapPoint::Made {
+            cp: cubic(u, 1),
+            cp_induced: cubic(u, 2),
+            collective: self.theta0 + (start as f64 + u) * self.theta_step,
+        }
+    }
+}
+
+/// What the map stands in for, solved directly: the power coefficient (C_Q + mu C_H) and its
+/// induced part for a thrust, and whether the blade makes it (else the loads at the range's
+/// peak, or at its least collective).
+pub fn direct(blade: &Blade, ct: f64, flow: &Flow, lo: f64, hi: f64) -> (f64, f64, bool) {
+    let of = |l: super::blade::Loads| (l.cp + flow.mu * l.ch, l.cp_induced);
+    match collective_for(blade, ct, flow, lo, hi) {
+        Collective::Made(_, l) => {
+            let (cp, cpi) = of(l);
+            (cp, cpi, true)
+        }
+        Collective::Stalled { at, .. } => {
+            let (cp, cpi) = of(loads(blade, at, flow));
+            (cp, cpi, false)
+        }
+        Collective::BelowRange { .. } => {
+            let (cp, cpi) = of(loads(blade, lo, flow));
+            (cp, cpi, false)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lagrange_weights_reproduce_cubics_and_sum_to_one() {
+        // Limit case: 4-point Lagrange interpolation is exact for a cubic, at the ends too.
+        let f = |x: f64| 2.0 - x + 0.5 * x * x - 0.1 * x * x * x;
+        for x in [0.0, 0.13, 1.0, 2.71, 4.5, 5.0] {
+            let (s, w) = lagrange4(x, 0.0, 0.5, 11);
+            let v: f64 = (0..4).map(|i| w[i] * f((s + i) as f64 * 0.5)).sum();
+            assert!((v - f(x)).abs() < 1e-12, "{x}: {v} vs {}", f(x));
+            assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
+    }
+}
