@@ -35,30 +35,45 @@ airfoil = { reynolds = [360000, 700000], tables = ["validation/airfoils/naca0012
 collective_deg = [-5, 25]
 "#;
 
-/// The generic aircraft with that rear group, written into the shipped catalog's folder under a
-/// name of this process's own (the file's airfoil paths are the catalog's), removed at exit of
-/// each test that wrote it.
+/// A catalog folder of this test's own: the generic aircraft, the same with that rear group
+/// (`generic-blade`), and the section tables they name; removed when dropped.
 struct Scratch(PathBuf);
 
 impl Drop for Scratch {
     fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+impl Scratch {
+    fn aircraft(&self) -> PathBuf {
+        self.0.join("generic-blade.toml")
     }
 }
 
 fn scratch(tag: &str) -> Scratch {
+    let dir = std::env::temp_dir().join(format!("evtol-rotor-map-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for sub in ["airfoils", "validation/airfoils"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+        for f in std::fs::read_dir(Path::new("catalog").join(sub)).unwrap().flatten() {
+            if f.path().extension().is_some_and(|x| x == "csv") {
+                std::fs::copy(f.path(), dir.join(sub).join(f.file_name())).unwrap();
+            }
+        }
+    }
     let text = std::fs::read_to_string("catalog/generic-tilt.toml").unwrap();
+    std::fs::write(dir.join("generic-tilt.toml"), &text).unwrap();
     let rear = text.find("[[rotors]]\nname = \"rear_lift\"").unwrap();
-    let path = Path::new("catalog").join(format!("zz-blade-{tag}-{}.toml", std::process::id()));
-    std::fs::write(&path, format!("{}{BLADE}", &text[..rear])).unwrap();
-    Scratch(path)
+    std::fs::write(dir.join("generic-blade.toml"), format!("{}{BLADE}", &text[..rear])).unwrap();
+    Scratch(dir)
 }
 
 fn aircraft() -> &'static Aircraft {
     static A: OnceLock<Aircraft> = OnceLock::new();
     A.get_or_init(|| {
         let s = scratch("load");
-        catalog::load(&s.0).unwrap()
+        catalog::load(&s.aircraft()).unwrap()
     })
 }
 
@@ -66,11 +81,9 @@ fn rear(a: &Aircraft) -> &BladeModel {
     a.groups.iter().find(|g| g.name == "rear_lift").unwrap().blade.as_ref().unwrap()
 }
 
-/// States between the map's nodes up to lambda_c 0.2, against the blade solved directly, the
-/// error over the rotor's hover power at that thrust (a per cent of the power itself means
-/// little where a light rotor's power is small): within 2 %, the worst (1.5 %) near stall at
-/// mu 0.27, where the thrust flattens against collective and the cubic's inversion is least
-/// sure. Over the states a mission flies the map holds the issue's 0.5 % (the next test).
+/// States between the map's nodes up to lambda_c 0.2, against the blade solved directly: the
+/// power within 0.5 % of the rotor's hover power at that thrust (a per cent of the power itself
+/// means little where a light rotor's power is small).
 #[test]
 fn the_map_reads_the_blade_within_half_a_per_cent_over_a_grid() {
     let a = aircraft();
@@ -125,7 +138,7 @@ fn the_map_reads_the_blade_within_half_a_per_cent_over_a_grid() {
     }
     println!("{checked} states, worst {:.3} %: {}", 100.0 * worst.0, worst.1);
     assert!(checked > 60, "{checked}");
-    assert!(worst.0 < 0.02, "{}", worst.1);
+    assert!(worst.0 < 0.005, "{}", worst.1);
 }
 
 /// The main mission flown with the rear group in blade elements, held level: every step the
@@ -135,19 +148,10 @@ fn the_map_reads_the_blade_within_half_a_per_cent_over_a_grid() {
 #[test]
 fn a_blade_element_rotor_flies_the_mission() {
     let s = scratch("fly");
-    let id = s.0.file_stem().unwrap().to_string_lossy().into_owned();
-    let dir = std::env::temp_dir().join(format!("evtol-rotor-map-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("blade.toml");
-    let catalog = std::fs::canonicalize("catalog").unwrap();
-    std::fs::write(
-        &p,
-        format!(
-            "catalog = {:?}\naircraft = [\"generic-tilt\", {id:?}]\nmissions = [\"main\"]\n",
-            catalog.display().to_string()
-        ),
-    )
-    .unwrap();
+    let id = "generic-blade";
+    let p = s.0.join("blade.toml");
+    std::fs::write(&p, "catalog = \".\"\naircraft = [\"generic-tilt\", \"generic-blade\"]\nmissions = [\"main\"]\nattitude = \"level\"\n")
+        .unwrap();
     let (plan, _) = evtol_mission::study::load(&p).unwrap();
     let mut hover = Vec::new();
     for case in &plan.cases {
@@ -167,7 +171,7 @@ fn a_blade_element_rotor_flies_the_mission() {
         let b = g.blade.as_ref().unwrap();
         let mut worst = 0.0f64;
         let mut steps = 0;
-        let (mut band_worst, mut band_steps) = (0.0f64, 0);
+        let mut descent = 0;
         for seg in &m.segments {
             let t = &seg.trace;
             for i in 0..t.t.len() {
@@ -209,11 +213,10 @@ fn a_blade_element_rotor_flies_the_mission() {
                     * area
                     * vt.powi(3);
                 let e = (map - exact).abs() / hover;
-                let lh = (0.5 * thrust / (1.225 * area * vt * vt)).sqrt();
-                let band = flow.lambda_c < 0.0 && flow.mu < 2.0 * lh + 0.1;
-                if band {
-                    band_worst = band_worst.max(e);
-                    band_steps += 1;
+                // Descent is solved directly, not read from the map: counted apart.
+                if flow.lambda_c < 0.0 {
+                    assert!(e < 1e-9, "descent step {i}: {map} vs {exact}");
+                    descent += 1;
                     continue;
                 }
                 if e > 0.005 {
@@ -232,7 +235,7 @@ fn a_blade_element_rotor_flies_the_mission() {
             }
         }
         println!("{steps} flown steps of the rear group: map within {:.3} % of the blade", 100.0 * worst);
-        println!("{band_steps} steps near the vortex-ring band: within {:.3} %", 100.0 * band_worst);
+        println!("{descent} descent steps, solved directly");
         assert!(steps > 100 && worst < 0.005, "{steps} steps, worst {worst}");
     }
     // Hover: the blade's rear group against Eqs. 1-7's kappa 1.15 and C_d0 0.012, within 15 %.
@@ -242,5 +245,4 @@ fn a_blade_element_rotor_flies_the_mission() {
         hover[1] / 1e3
     );
     assert!((hover[1] / hover[0] - 1.0).abs() < 0.15, "{hover:?}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -150,22 +150,28 @@ impl BladeModel {
     /// The blade's map at its rated tip speed in the ISA sea-level air (tip Mach and Reynolds
     /// number held there: a flight's own air differs by a few per cent in each), built once.
     pub fn map(&self) -> &Arc<RotorMap> {
-        self.map.get_or_init(|| {
-            let cache = MAPS.get_or_init(Default::default);
-            if let Some(m) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&self.key) {
-                return m.clone();
-            }
+        if let Some(m) = self.map.get() {
+            return m;
+        }
+        // Built outside the cell and the cache's lock: the build runs on rayon, whose waiting
+        // workers may fly another segment of this aircraft and ask for the map meanwhile
+        // (initialising a OnceLock from within its own initialisation would deadlock). Two
+        // such askers may both build it; the first one stored is kept.
+        let cache = MAPS.get_or_init(Default::default);
+        let cached = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&self.key).cloned();
+        let map = cached.unwrap_or_else(|| {
             let (density, viscosity) = (1.225, 1.7894e-5);
-            let map = Arc::new(RotorMap::build(
+            let built = Arc::new(RotorMap::build(
                 &self.blade,
                 self.collective.0,
                 self.collective.1,
                 self.tip_speed / SEA_LEVEL_SOUND_MPS,
                 density * self.tip_speed * self.radius / viscosity,
             ));
-            cache.lock().unwrap_or_else(|e| e.into_inner()).insert(self.key.clone(), map.clone());
-            map
-        })
+            cache.lock().unwrap_or_else(|e| e.into_inner()).entry(self.key.clone()).or_insert(built).clone()
+        });
+        let _ = self.map.set(map);
+        self.map.get().expect("set above")
     }
 
     /// The flow of a rotor at `op`, over its rated tip speed, as its map was built for.
@@ -883,7 +889,9 @@ fn blade(
     let texts = std::cell::RefCell::new(String::new());
     let polar = |rel: &str| -> Result<Polar, (String, String)> {
         let file = catalog_file(path, rel).map_err(|r| (f("airfoil"), r))?;
-        texts.borrow_mut().push_str(&read_text(&file, MAX_FILE_BYTES).unwrap_or_default());
+        let text = read_text(&file, MAX_FILE_BYTES).unwrap_or_default();
+        // Each file's length before it, so that no two sets of files read as the same text.
+        texts.borrow_mut().push_str(&format!("{}:{text}", text.len()));
         let points = read_airfoil(&file).map_err(|r| (f("airfoil"), r))?;
         Polar::new(points, viterna_cd_max(aspect)).map_err(|e| (f("airfoil"), format!("{}: {e}", file.display())))
     };

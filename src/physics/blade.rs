@@ -100,7 +100,8 @@ impl Section {
     /// The bracketing tables at ln Re and the weight of the upper one.
     fn bracket(&self, ln_re: f64) -> (usize, usize, f64) {
         let t = &self.tables;
-        if t.len() == 1 || ln_re <= t[0].0 {
+        // Also a Reynolds number that is not a number: the lowest table.
+        if t.len() == 1 || !(ln_re > t[0].0) {
             return (0, 0, 0.0);
         }
         let k = t.partition_point(|x| x.0 <= ln_re);
@@ -405,6 +406,7 @@ fn ring(blade: &Blade, e: &Element, theta: f64, flow: &Flow, li: f64, k: (f64, f
 /// rises with l wherever the sections are below stall (more inflow, less angle, less thrust).
 /// From a guess (the previous pass's root) the bracket is stepped out from it; without one,
 /// [0, g's first guess] holds a root below stall, and past stall it is widened until it does.
+/// Where 40 widenings find no sign change the inflow is NaN, and so are the loads.
 fn solve_annulus(
     blade: &Blade,
     e: &Element,
@@ -461,7 +463,8 @@ fn solve_annulus(
         }
     }
     if ga * gb > 0.0 {
-        return b;
+        // No root in reach: not a state the annulus can be in. Said, not guessed.
+        return f64::NAN;
     }
     illinois(g, a, b, ga, gb)
 }
@@ -518,7 +521,8 @@ pub fn loads(blade: &Blade, theta: f64, flow: &Flow) -> Loads {
             flow.lambda_c + blade.elements.iter().zip(&inflows).map(|(e, l)| 2.0 * e.r * e.dr * l).sum::<f64>() / area;
         let next = drees(flow.mu, mean);
         let moved = (next.0 - k.0).abs() + (next.1 - k.1).abs();
-        if moved < 1e-4 {
+        // The loads below take the coefficients the last inflows were solved at.
+        if moved < 1e-4 || pass == 5 {
             break;
         }
         k = next;

@@ -15,7 +15,7 @@ pub const MU_MAX: f64 = 0.5;
 /// fraction of any spacing a map could afford.
 pub const LC_MIN: f64 = 0.0;
 pub const LC_MAX: f64 = 0.5;
-pub const LC_STEP: f64 = 0.05;
+pub const LC_STEP: f64 = 0.025;
 /// Its collective step at most, rad (1 deg).
 pub const THETA_STEP: f64 = std::f64::consts::PI / 180.0;
 /// Most collectives of a column (a 63-deg range at 1 deg).
@@ -50,20 +50,23 @@ pub enum MapPoint {
     Outside,
 }
 
-/// The 4 nodes of a uniform axis (start `x0`, step `h`, `n` nodes) about x, and their
-/// Lagrange weights; the window is held inside the axis at its ends.
-fn lagrange4(x: f64, x0: f64, h: f64, n: usize) -> (usize, [f64; 4]) {
-    let t = (x - x0) / h;
-    let start = (t.floor() as isize - 1).clamp(0, n as isize - 4) as usize;
-    let u = t - start as f64;
-    // Nodes at 0, 1, 2, 3 in units of h.
-    let w = [
+/// Lagrange weights of 4 nodes at 0, 1, 2, 3 for a point at `u` (in node spacings).
+fn weights(u: f64) -> [f64; 4] {
+    [
         -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0,
         u * (u - 2.0) * (u - 3.0) / 2.0,
         -u * (u - 1.0) * (u - 3.0) / 2.0,
         u * (u - 1.0) * (u - 2.0) / 6.0,
-    ];
-    (start, w)
+    ]
+}
+
+/// The 4 nodes of a uniform axis (start `x0`, step `h`, `n >= 4` nodes) about x, and their
+/// Lagrange weights; the window is held inside the axis at its ends.
+fn lagrange4(x: f64, x0: f64, h: f64, n: usize) -> (usize, [f64; 4]) {
+    debug_assert!(n >= 4);
+    let t = (x - x0) / h;
+    let start = (t.floor() as isize - 1).clamp(0, n as isize - 4) as usize;
+    (start, weights(t - start as f64))
 }
 
 impl RotorMap {
@@ -139,8 +142,9 @@ impl RotorMap {
         };
         // Newton on the cubic through the 4 nodes about [k-1, k], from the linear estimate.
         let start = (k as isize - 2).clamp(0, n as isize - 4) as usize;
+        // One window for the whole solve: the weights at u of the nodes start..start+4.
         let cubic = |u: f64, q: usize| {
-            let (_, w) = lagrange4(start as f64 + u, 0.0, 1.0, n);
+            let w = weights(u);
             (0..4).map(|i| w[i] * col[start + i][q]).sum::<f64>()
         };
         let (a, b) = (col[k - 1][0], col[k][0]);

@@ -669,6 +669,10 @@ fn entry(catalog_dir: &Path, id: String) -> AircraftEntry {
         let tables: Vec<&str> = match blade.get("airfoil") {
             Some(toml::Value::String(s)) => vec![s.as_str()],
             Some(toml::Value::Array(list)) => list.iter().filter_map(|v| v.as_str()).collect(),
+            Some(toml::Value::Table(t)) => t
+                .get("tables")
+                .and_then(|v| v.as_array())
+                .map_or_else(Vec::new, |list| list.iter().filter_map(|v| v.as_str()).collect()),
             _ => Vec::new(),
         };
         for rel in tables {
