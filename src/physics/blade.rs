@@ -101,7 +101,7 @@ impl Section {
     fn bracket(&self, ln_re: f64) -> (usize, usize, f64) {
         let t = &self.tables;
         // Also a Reynolds number that is not a number: the lowest table.
-        if t.len() == 1 || !(ln_re > t[0].0) {
+        if t.len() == 1 || ln_re.is_nan() || ln_re <= t[0].0 {
             return (0, 0, 0.0);
         }
         let k = t.partition_point(|x| x.0 <= ln_re);
