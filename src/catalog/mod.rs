@@ -199,12 +199,16 @@ impl BladeModel {
         // In descent the induced velocity turns from momentum theory to the vortex-ring curve
         // within a fraction of the map's spacing: there the blade is solved directly.
         let point = if flow.lambda_c < 0.0 { MapPoint::Outside } else { self.map().at(ct, flow.mu, flow.lambda_c) };
-        let (cp, cpi, made) = match point {
-            MapPoint::Made { cp, cp_induced, .. } => (cp, cp_induced, true),
-            MapPoint::Stalled { cp, cp_induced, .. } | MapPoint::Below { cp, cp_induced, .. } => {
-                (cp, cp_induced, false)
+        // A thrust the range cannot make is reported at the thrust the rotor does make there
+        // (the range's peak, or its least), beside the power it takes.
+        let (ct, cp, cpi, made) = match point {
+            MapPoint::Made { cp, cp_induced, .. } => (ct, cp, cp_induced, true),
+            MapPoint::Stalled { max_ct, cp, cp_induced } => (max_ct, cp, cp_induced, false),
+            MapPoint::Below { min_ct, cp, cp_induced } => (min_ct, cp, cp_induced, false),
+            MapPoint::Outside => {
+                let (cp, cpi, made) = direct(&self.blade, ct, &flow, self.collective.0, self.collective.1);
+                (ct, cp, cpi, made)
             }
-            MapPoint::Outside => direct(&self.blade, ct, &flow, self.collective.0, self.collective.1),
         };
         let scale = op.density * area * vt * vt * vt;
         let (induced, motion) = (cpi * scale, ct * flow.lambda_c * scale);
@@ -216,7 +220,7 @@ impl BladeModel {
             motion,
             total: (cp * scale).max(0.0),
             ct,
-            inflow: flow.lambda_c + cpi / ct,
+            inflow: if ct != 0.0 { flow.lambda_c + cpi / ct } else { flow.lambda_c },
             advance: flow.mu,
             vortex_ring: descent_ratio < crate::physics::rotor::VRS_ONSET
                 && descent_ratio > -2.0
