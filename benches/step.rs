@@ -1,6 +1,7 @@
 //! Benchmarks: the step kernel (trim + wing + rotors per time step, through a whole transition
-//! segment), one whole mission, the rotor model, and a mission held level against one whose
-//! pitch is solved. `cargo bench --bench step`.
+//! segment), one whole mission, the rotor model, a mission held level against one whose pitch
+//! is solved, and a step with blade-element rotors against one on Eqs. 1-7.
+//! `cargo bench --bench step`.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use evtol_mission::catalog;
@@ -131,5 +132,66 @@ fn attitude(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, steps, missions, rotor, attitude);
+/// The step with the generic aircraft's rear lift rotors in blade elements (read from their map:
+/// the transition climb never descends) against the same step on Eqs. 1-7, alternated
+/// (momentum, blade, momentum, blade, momentum) so that each blade time has a momentum one on
+/// either side (`--bench step blade`). The blade is tests/rotor_map.rs's: Table 4's rotor as a
+/// rectangular blade, -10 deg twist, NACA 0012 sections; its map is built before timing.
+fn blade(c: &mut Criterion) {
+    let path = Path::new("catalog/generic-tilt.toml");
+    let momentum = catalog::load(path).unwrap();
+    let mut table = catalog::load_table(path).unwrap();
+    let rear: toml::Table = toml::from_str(
+        r#"
+name = "rear_lift"
+role = "lift"
+count = 4
+diameter_m = 3.91
+blades = 5
+tip_speed_mps = 183
+model = "blade_element"
+kappa = 1.15
+x_m = -3.0
+z_m = 0.0
+max_thrust_n = 20000
+[blade]
+r_over_r = [0.2, 0.75, 1.0]
+chord_m = [0.1413, 0.1413, 0.1413]
+twist_deg = [5.5, 0.0, -2.5]
+root_cutout = 0.2
+airfoil = { reynolds = [360000, 700000], tables = ["validation/airfoils/naca0012_sheldahl_klimas_re360000.csv", "validation/airfoils/naca0012_sheldahl_klimas_re700000.csv"] }
+collective_deg = [-5, 25]
+"#,
+    )
+    .unwrap();
+    table.get_mut("rotors").and_then(|r| r.as_array_mut()).unwrap()[1] = toml::Value::Table(rear);
+    let blade = catalog::from_table(path, table).unwrap();
+    for g in &blade.groups {
+        if let Some(b) = &g.blade {
+            b.map();
+        }
+    }
+    let params = MissionParams::default();
+    let plan = params.plan(Mission::Main, Landing::Vertical);
+    let climb = plan.iter().find(|s| s.kind == SegmentKind::TransitionClimb).unwrap();
+    let n = (climb.duration / params.dt_s).round() as u64 + 1;
+    let mut g = c.benchmark_group("blade/generic-tilt");
+    g.throughput(Throughput::Elements(n));
+    for (name, a) in [
+        ("momentum_1", &momentum),
+        ("blade_1", &blade),
+        ("momentum_2", &momentum),
+        ("blade_2", &blade),
+        ("momentum_3", &momentum),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(fly_segment(a, climb, Atmosphere::PAPER, Stepping::Fixed(params.dt_s), Keep::Totals).energy)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, steps, missions, rotor, attitude, blade);
 criterion_main!(benches);

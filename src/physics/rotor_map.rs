@@ -119,48 +119,65 @@ impl RotorMap {
         let (m0, wm) = lagrange4(mu, 0.0, MU_STEP, self.n_mu);
         let (l0, wl) = lagrange4(lambda_c, LC_MIN, LC_STEP, self.n_lc);
         let n = self.n_theta;
-        let mut col = [[0.0f64; 3]; MAX_THETAS];
+        // The 16 corners about the flow and their weights.
+        let mut corners = [(0usize, 0.0f64); 16];
         for (a, wa) in wm.iter().enumerate() {
             for (b, wb) in wl.iter().enumerate() {
-                let w = wa * wb;
-                let base = ((m0 + a) * self.n_lc + l0 + b) * n;
-                for (k, c) in col.iter_mut().enumerate().take(n) {
-                    c[0] += w * self.ct[base + k];
-                    c[1] += w * self.cp[base + k];
-                    c[2] += w * self.cpi[base + k];
-                }
+                corners[4 * a + b] = (((m0 + a) * self.n_lc + l0 + b) * n, wa * wb);
             }
         }
-        let col = &col[..n];
-        if ct < col[0][0] {
-            return MapPoint::Below { min_ct: col[0][0], cp: col[0][1], cp_induced: col[0][2] };
+        // A quantity's value at collective node k, interpolated in the flow.
+        let node = |table: &[f64], k: usize| corners.iter().map(|&(base, w)| w * table[base + k]).sum::<f64>();
+        // The thrust column, node by node only as far as the crossing (and the window's last
+        // node past it); the powers only where they are read.
+        let mut col = [0.0f64; MAX_THETAS];
+        col[0] = node(&self.ct, 0);
+        if ct < col[0] {
+            return MapPoint::Below { min_ct: col[0], cp: node(&self.cp, 0), cp_induced: node(&self.cpi, 0) };
         }
         // The lowest collective that makes the thrust: the first node at or past it.
-        let Some(k) = (1..n).find(|&i| col[i][0] >= ct) else {
-            let peak = col.iter().fold(col[0], |p, c| if c[0] > p[0] { *c } else { p });
-            return MapPoint::Stalled { max_ct: peak[0], cp: peak[1], cp_induced: peak[2] };
+        let mut found = None;
+        for (i, c) in col.iter_mut().enumerate().take(n).skip(1) {
+            *c = node(&self.ct, i);
+            if *c >= ct {
+                found = Some(i);
+                break;
+            }
+        }
+        let Some(k) = found else {
+            let peak = (0..n).fold(0, |p, i| if col[i] > col[p] { i } else { p });
+            return MapPoint::Stalled {
+                max_ct: col[peak],
+                cp: node(&self.cp, peak),
+                cp_induced: node(&self.cpi, peak),
+            };
         };
-        // Newton on the cubic through the 4 nodes about [k-1, k], from the linear estimate.
         let start = (k as isize - 2).clamp(0, n as isize - 4) as usize;
-        // One window for the whole solve: the weights at u of the nodes start..start+4.
-        let cubic = |u: f64, q: usize| {
+        for (i, c) in col.iter_mut().enumerate().take(start + 4).skip(k + 1) {
+            *c = node(&self.ct, i);
+        }
+        // Newton on the cubic through the 4 nodes about [k-1, k], from the linear estimate; one
+        // window for the whole solve: the weights at u of the nodes start..start+4.
+        let cubic = |u: f64, values: &[f64; 4]| {
             let w = weights(u);
-            (0..4).map(|i| w[i] * col[start + i][q]).sum::<f64>()
+            (0..4).map(|i| w[i] * values[i]).sum::<f64>()
         };
-        let (a, b) = (col[k - 1][0], col[k][0]);
+        let thrusts = [col[start], col[start + 1], col[start + 2], col[start + 3]];
+        let (a, b) = (col[k - 1], col[k]);
         let mut u = (k - 1 - start) as f64 + if b > a { (ct - a) / (b - a) } else { 1.0 };
         let (lo, hi) = ((k - 1 - start) as f64, (k - start) as f64);
         for _ in 0..4 {
-            let f = cubic(u, 0) - ct;
-            let d = (cubic(u + 1e-4, 0) - cubic(u - 1e-4, 0)) / 2e-4;
+            let f = cubic(u, &thrusts) - ct;
+            let d = (cubic(u + 1e-4, &thrusts) - cubic(u - 1e-4, &thrusts)) / 2e-4;
             if d <= 0.0 {
                 break;
             }
             u = (u - f / d).clamp(lo, hi);
         }
+        let four = |table: &[f64]| [0, 1, 2, 3].map(|i| node(table, start + i));
         MapPoint::Made {
-            cp: cubic(u, 1),
-            cp_induced: cubic(u, 2),
+            cp: cubic(u, &four(&self.cp)),
+            cp_induced: cubic(u, &four(&self.cpi)),
             collective: self.theta0 + (start as f64 + u) * self.theta_step,
         }
     }
