@@ -140,31 +140,12 @@ fn attitude(c: &mut Criterion) {
 fn blade(c: &mut Criterion) {
     let path = Path::new("catalog/generic-tilt.toml");
     let momentum = catalog::load(path).unwrap();
-    let mut table = catalog::load_table(path).unwrap();
-    let rear: toml::Table = toml::from_str(
-        r#"
-name = "rear_lift"
-role = "lift"
-count = 4
-diameter_m = 3.91
-blades = 5
-tip_speed_mps = 183
-model = "blade_element"
-kappa = 1.15
-x_m = -3.0
-z_m = 0.0
-max_thrust_n = 20000
-[blade]
-r_over_r = [0.2, 0.75, 1.0]
-chord_m = [0.1413, 0.1413, 0.1413]
-twist_deg = [5.5, 0.0, -2.5]
-root_cutout = 0.2
-airfoil = { reynolds = [360000, 700000], tables = ["validation/airfoils/naca0012_sheldahl_klimas_re360000.csv", "validation/airfoils/naca0012_sheldahl_klimas_re700000.csv"] }
-collective_deg = [-5, 25]
-"#,
-    )
-    .unwrap();
-    table.get_mut("rotors").and_then(|r| r.as_array_mut()).unwrap()[1] = toml::Value::Table(rear);
+    // The rear group in blade elements, tests/rotor_map.rs's: the file's text up to its rear
+    // group, then that group's blade-element version.
+    let text = std::fs::read_to_string(path).unwrap();
+    let rear = text.find("[[rotors]]\nname = \"rear_lift\"").unwrap();
+    let table: toml::Table =
+        format!("{}{}", &text[..rear], include_str!("../tests/common/generic-blade-rear.toml")).parse().unwrap();
     let blade = catalog::from_table(path, table).unwrap();
     for g in &blade.groups {
         if let Some(b) = &g.blade {

@@ -11,29 +11,8 @@ use evtol_mission::physics::rotor_map::{direct, MapPoint};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// Table 4's rotor cut into a blade: c = sigma pi R / N_b = 0.115 pi 1.955 / 5 = 0.1413 m.
-const BLADE: &str = r#"
-[[rotors]]
-name = "rear_lift"
-role = "lift"
-count = 4
-diameter_m = 3.91
-blades = 5
-tip_speed_mps = 183
-model = "blade_element"
-kappa = 1.15
-x_m = -3.0
-z_m = 0.0
-max_thrust_n = 20000
-
-[rotors.blade]
-r_over_r = [0.2, 0.75, 1.0]
-chord_m = [0.1413, 0.1413, 0.1413]
-twist_deg = [5.5, 0.0, -2.5]
-root_cutout = 0.2
-airfoil = { reynolds = [360000, 700000], tables = ["validation/airfoils/naca0012_sheldahl_klimas_re360000.csv", "validation/airfoils/naca0012_sheldahl_klimas_re700000.csv"] }
-collective_deg = [-5, 25]
-"#;
+/// Table 4's rotor cut into a blade, as benches/step.rs flies it too.
+const BLADE: &str = include_str!("common/generic-blade-rear.toml");
 
 /// A catalog folder of this test's own: the generic aircraft, the same with that rear group
 /// (`generic-blade`), and the section tables they name; removed when dropped.
@@ -88,13 +67,15 @@ fn rear(a: &Aircraft) -> &BladeModel {
 fn the_map_reads_the_blade_within_half_a_per_cent_over_a_grid() {
     let a = aircraft();
     let b = rear(a);
+    // The rotor at rest: its tip Mach and Reynolds numbers, as its map is built at.
+    let rest = b.flow(&OperatingPoint { thrust: 0.0, axial_velocity: 0.0, inplane_velocity: 0.0, density: 0.0 });
     let t = std::time::Instant::now();
     let fresh = evtol_mission::physics::rotor_map::RotorMap::build(
         &b.blade,
         b.collective.0,
         b.collective.1,
-        183.0 / 340.294,
-        1.225 * 183.0 * 1.955 / 1.7894e-5,
+        rest.tip_mach,
+        rest.reynolds,
     );
     println!("map: {} nodes built in {:.2} s", fresh.nodes(), t.elapsed().as_secs_f64());
     let map = b.map();
@@ -103,12 +84,11 @@ fn the_map_reads_the_blade_within_half_a_per_cent_over_a_grid() {
     let (lo, hi) = b.collective;
     let mut worst = (0.0f64, String::new());
     let mut checked = 0;
-    // States between the nodes (0.05 in mu and lambda_c): C_T/sigma from light to near stall.
+    // States between the nodes (0.025 apart in mu and lambda_c): C_T/sigma from light to near stall.
     for cts in [0.03, 0.06, 0.09, 0.12] {
         for mu in [0.0, 0.007, 0.03, 0.12, 0.27, 0.41] {
             for lc in [0.0, 0.004, 0.02, 0.07, 0.18, 0.33] {
-                let flow =
-                    Flow { mu, lambda_c: lc, tip_mach: 183.0 / 340.294, reynolds: 1.225 * 183.0 * 1.955 / 1.7894e-5 };
+                let flow = Flow { mu, lambda_c: lc, ..rest };
                 let ct = cts * sigma;
                 let (cp, _, made) = direct(&b.blade, ct, &flow, lo, hi);
                 match (made, map.at(ct, mu, lc)) {
@@ -189,12 +169,7 @@ fn a_blade_element_rotor_flies_the_mission() {
                 };
                 let vt = 183.0;
                 let area = g.rotor.disk_area();
-                let flow = Flow {
-                    mu: op.inplane_velocity / vt,
-                    lambda_c: op.axial_velocity / vt,
-                    tip_mach: vt / 340.294,
-                    reynolds: 1.225 * vt * 1.955 / 1.7894e-5,
-                };
+                let flow = b.flow(&op);
                 let (cp, _, made) =
                     direct(&b.blade, thrust / (1.225 * area * vt * vt), &flow, b.collective.0, b.collective.1);
                 assert!(made);

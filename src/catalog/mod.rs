@@ -142,6 +142,10 @@ pub struct BladeModel {
     map: std::sync::OnceLock<Arc<RotorMap>>,
 }
 
+/// The air a blade-element map is built in: the ISA sea level's density, kg/m^3, and dynamic
+/// viscosity, Pa s (Sutherland's law there, ISO 2533).
+pub const MAP_AIR: (f64, f64) = (crate::physics::atmosphere::RHO_SEA_LEVEL, 1.7894e-5);
+
 /// Maps built in this process, by `BladeModel::key`.
 static MAPS: std::sync::OnceLock<std::sync::Mutex<std::collections::HashMap<String, Arc<RotorMap>>>> =
     std::sync::OnceLock::new();
@@ -160,28 +164,26 @@ impl BladeModel {
         let cache = MAPS.get_or_init(Default::default);
         let cached = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&self.key).cloned();
         let map = cached.unwrap_or_else(|| {
-            let (density, viscosity) = (1.225, 1.7894e-5);
-            let built = Arc::new(RotorMap::build(
-                &self.blade,
-                self.collective.0,
-                self.collective.1,
-                self.tip_speed / SEA_LEVEL_SOUND_MPS,
-                density * self.tip_speed * self.radius / viscosity,
-            ));
+            let at =
+                self.flow(&OperatingPoint { thrust: 0.0, axial_velocity: 0.0, inplane_velocity: 0.0, density: 0.0 });
+            let built =
+                Arc::new(RotorMap::build(&self.blade, self.collective.0, self.collective.1, at.tip_mach, at.reynolds));
             cache.lock().unwrap_or_else(|e| e.into_inner()).entry(self.key.clone()).or_insert(built).clone()
         });
         let _ = self.map.set(map);
         self.map.get().expect("set above")
     }
 
-    /// The flow of a rotor at `op`, over its rated tip speed, as its map was built for.
-    fn flow(&self, op: &OperatingPoint) -> Flow {
+    /// The flow of a rotor at `op`, over its rated tip speed, with the tip Mach and Reynolds
+    /// numbers of the sea-level air its map is built in (`MAP_AIR`).
+    pub fn flow(&self, op: &OperatingPoint) -> Flow {
         let vt = self.tip_speed;
+        let (density, viscosity) = MAP_AIR;
         Flow {
             mu: op.inplane_velocity.abs() / vt,
             lambda_c: op.axial_velocity / vt,
             tip_mach: vt / SEA_LEVEL_SOUND_MPS,
-            reynolds: 1.225 * vt * self.radius / 1.7894e-5,
+            reynolds: density * vt * self.radius / viscosity,
         }
     }
 
@@ -893,10 +895,10 @@ fn blade(
     let texts = std::cell::RefCell::new(String::new());
     let polar = |rel: &str| -> Result<Polar, (String, String)> {
         let file = catalog_file(path, rel).map_err(|r| (f("airfoil"), r))?;
-        let text = read_text(&file, MAX_FILE_BYTES).unwrap_or_default();
+        let text = read_text(&file, MAX_FILE_BYTES).map_err(|e| (f("airfoil"), format!("{}: {e}", file.display())))?;
+        let points = parse_airfoil(&text, &file).map_err(|r| (f("airfoil"), r))?;
         // Each file's length before it, so that no two sets of files read as the same text.
         texts.borrow_mut().push_str(&format!("{}:{text}", text.len()));
-        let points = read_airfoil(&file).map_err(|r| (f("airfoil"), r))?;
         Polar::new(points, viterna_cd_max(aspect)).map_err(|e| (f("airfoil"), format!("{}: {e}", file.display())))
     };
     let (sections, index): (Vec<Section>, Vec<usize>) = match &b.airfoil {
@@ -984,6 +986,15 @@ pub fn is_rotor_table(table: &toml::Table) -> bool {
     table.contains_key("rotors") && table.keys().all(|k| k == "name" || k == "rotors")
 }
 
+/// The rotor groups of a catalog file given as a TOML table: a rotor file's, or an aircraft's.
+pub fn groups_from_table(path: &Path, table: toml::Table) -> Result<Vec<RotorGroup>, CatalogError> {
+    if is_rotor_table(&table) {
+        rotors_from_table(path, table).map(|r| r.groups)
+    } else {
+        from_table(path, table).map(|a| a.groups)
+    }
+}
+
 /// Validates a rotor file given as a TOML table.
 pub fn rotors_from_table(path: &Path, table: toml::Table) -> Result<RotorFile, CatalogError> {
     let err = |(field, reason): (String, String)| CatalogError { file: path.to_path_buf(), field, reason };
@@ -1039,6 +1050,11 @@ fn momentum_solidity(
 /// Reads a polar CSV with header `alpha_deg,cl,cd[,cm]`; angles in degrees become radians.
 pub fn read_airfoil(path: &Path) -> Result<Vec<PolarPoint>, String> {
     let text = read_text(path, MAX_FILE_BYTES).map_err(|e| format!("{}: {e}", path.display()))?;
+    parse_airfoil(&text, path)
+}
+
+/// A polar CSV's text (`read_airfoil`), read from `path` (named in its errors).
+fn parse_airfoil(text: &str, path: &Path) -> Result<Vec<PolarPoint>, String> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
     let header = lines.next().ok_or_else(|| format!("{}: empty file", path.display()))?;
     let cols: Vec<&str> = header.split(',').map(str::trim).collect();

@@ -250,12 +250,8 @@ impl Plan {
         let aircraft: Vec<AircraftEntry> = ids.into_iter().map(|id| entry(&catalog_dir, id)).collect();
         // A run where no aircraft loads would replace the last good outputs with failures only.
         // A rotor file (a test stand, for `study = "rotor"`) loads as its rotors.
-        let loads = |a: &AircraftEntry| {
-            a.table.clone().and_then(|t| match catalog::is_rotor_table(&t) {
-                true => catalog::rotors_from_table(&a.path, t).map(|_| ()),
-                false => catalog::from_table(&a.path, t).map(|_| ()),
-            })
-        };
+        let loads =
+            |a: &AircraftEntry| a.table.clone().and_then(|t| catalog::groups_from_table(&a.path, t).map(|_| ()));
         let errors: Vec<String> = aircraft.iter().filter_map(|a| loads(a).err()).map(|e| e.to_string()).collect();
         if errors.len() == aircraft.len() {
             return Err(err(
@@ -649,21 +645,24 @@ fn entry(catalog_dir: &Path, id: String) -> AircraftEntry {
     let path = catalog_dir.join(format!("{id}.toml"));
     let table = catalog::load_table(&path);
     let bytes = catalog::read_text(&path, catalog::MAX_FILE_BYTES).unwrap_or_default();
-    // A file the table names at `keys`, as validation will read it: a path that escapes the
-    // catalog, or no such key, hashes as empty.
+    // A file the table names, as validation will read it: a path that escapes the catalog, or
+    // no such file, reads as empty.
+    let read = |rel: &str| -> String {
+        catalog::catalog_file(&path, rel)
+            .ok()
+            .and_then(|f| catalog::read_text(&f, catalog::MAX_FILE_BYTES).ok())
+            .unwrap_or_default()
+    };
+    // The file named at `keys` (no such key: empty).
     let named = |keys: &[&str]| -> String {
         let mut value = table.as_ref().ok().and_then(|t| t.get(keys[0]));
         for k in &keys[1..] {
             value = value.and_then(|v| v.get(*k));
         }
-        value
-            .and_then(|v| v.as_str())
-            .and_then(|rel| catalog::catalog_file(&path, rel).ok())
-            .and_then(|f| catalog::read_text(&f, catalog::MAX_FILE_BYTES).ok())
-            .unwrap_or_default()
+        value.and_then(|v| v.as_str()).map(read).unwrap_or_default()
     };
     let mut airfoil = named(&["wing", "airfoil"]);
-    // Each blade's section tables too (one, or one per station).
+    // Each blade's section tables too (one, one per station, or one per Reynolds number).
     let rotors = table.as_ref().ok().and_then(|t| t.get("rotors")).and_then(|r| r.as_array());
     for blade in rotors.into_iter().flatten().filter_map(|g| g.get("blade")) {
         let tables: Vec<&str> = match blade.get("airfoil") {
@@ -675,14 +674,7 @@ fn entry(catalog_dir: &Path, id: String) -> AircraftEntry {
                 .map_or_else(Vec::new, |list| list.iter().filter_map(|v| v.as_str()).collect()),
             _ => Vec::new(),
         };
-        for rel in tables {
-            if let Some(text) = catalog::catalog_file(&path, rel)
-                .ok()
-                .and_then(|f| catalog::read_text(&f, catalog::MAX_FILE_BYTES).ok())
-            {
-                airfoil.push_str(&text);
-            }
-        }
+        airfoil.extend(tables.into_iter().map(read));
     }
     // A pack's cell (read into the table) and its OCV curve count as the aircraft's inputs too.
     let battery = table.as_ref().ok().and_then(|t| t.get("battery")).map(|b| b.to_string()).unwrap_or_default();

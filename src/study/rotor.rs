@@ -115,15 +115,10 @@ impl RotorSpec {
 pub type Sweep = CaseOutcome<Vec<(String, Vec<RotorPoint>)>>;
 
 impl Rotor {
-    /// The groups a case's file flies: the one named, or every blade-element group.
-    pub fn groups(&self, plan: &Plan, case: &Case) -> Result<Vec<RotorGroup>, String> {
-        let (table, _) = plan.resolve_table(case)?;
-        let path = &plan.aircraft[case.aircraft].path;
-        let groups = if catalog::is_rotor_table(&table) {
-            catalog::rotors_from_table(path, table).map_err(|e| e.to_string())?.groups
-        } else {
-            catalog::from_table(path, table).map_err(|e| e.to_string())?.groups
-        };
+    /// The groups a catalog file (as resolved for its case) flies: the one named, or every
+    /// blade-element group.
+    pub fn groups(&self, path: &Path, table: toml::Table) -> Result<Vec<RotorGroup>, String> {
+        let groups = catalog::groups_from_table(path, table).map_err(|e| e.to_string())?;
         let shown = path.display();
         let names = || groups.iter().map(|g| g.name.as_str()).collect::<Vec<_>>().join(", ");
         let chosen: Vec<RotorGroup> = match &self.group {
@@ -152,6 +147,10 @@ impl Rotor {
     /// The whole grid of one group in `air`.
     pub fn sweep(&self, group: &RotorGroup, air: Air) -> Vec<RotorPoint> {
         let d = 2.0 * group.rotor.radius;
+        let settings: Vec<PointSetting> = match &self.setting {
+            Setting::Collective(c) => c.iter().map(|c| PointSetting::Collective(c.to_radians())).collect(),
+            Setting::Thrust(t) => t.iter().map(|&t| PointSetting::Thrust(t)).collect(),
+        };
         let mut out = Vec::new();
         for &rpm in &self.rpm {
             let axial: Vec<f64> = match &self.axial {
@@ -160,11 +159,7 @@ impl Rotor {
             };
             for &va in &axial {
                 for &ve in &self.edgewise {
-                    let settings: Vec<PointSetting> = match &self.setting {
-                        Setting::Collective(c) => c.iter().map(|c| PointSetting::Collective(c.to_radians())).collect(),
-                        Setting::Thrust(t) => t.iter().map(|&t| PointSetting::Thrust(t)).collect(),
-                    };
-                    out.extend(settings.into_iter().filter_map(|s| point(group, air, rpm, va, ve, s)));
+                    out.extend(settings.iter().filter_map(|&s| point(group, air, rpm, va, ve, s)));
                 }
             }
         }
@@ -191,8 +186,8 @@ impl Study for Rotor {
     const FLIES_MISSIONS: bool = false;
 
     fn evaluate(&self, plan: &Plan, case: &Case) -> Sweep {
-        let result = self.groups(plan, case).and_then(|groups| {
-            let (_, params) = plan.resolve_table(case)?;
+        let result = plan.resolve_table(case).and_then(|(table, params)| {
+            let groups = self.groups(&plan.aircraft[case.aircraft].path, table)?;
             let a = params.conditions.air(plan.settings.atmosphere);
             let air = Air { density: a.density(0.0), sound: a.speed_of_sound(0.0), viscosity: a.viscosity(0.0) };
             Ok(groups.iter().map(|g| (g.name.clone(), self.sweep(g, air))).collect())
