@@ -110,7 +110,7 @@ fn chord_at(file: &str, r: f64) -> f64 {
     cs[k - 1] + (r - rs[k - 1]) / (rs[k] - rs[k - 1]) * (cs[k] - cs[k - 1])
 }
 
-/// Within the issue's bounds: C_T 5 % (or `ct_floor` absolute, near zero thrust), C_P 8 %.
+/// Within the validation bounds: C_T 5 % (or `ct_floor` absolute, near zero thrust), C_P 8 %.
 fn within(c: &Compared, ct_floor: f64) -> (bool, bool) {
     let ct_ok = (c.ct.1 - c.ct.0).abs() <= (0.05 * c.ct.0.abs()).max(ct_floor);
     let cp_ok = (c.cp.1 - c.cp.0).abs() <= 0.08 * c.cp.0.abs();
@@ -155,7 +155,7 @@ fn summary(title: &str, rows: &[&Compared], ct_floor: f64) {
     );
 }
 
-/// Prints every point beside its measurement, and the counts within the issue's bounds.
+/// Prints every point beside its measurement, and the counts within the validation bounds.
 #[test]
 fn error_tables() {
     for (file, name) in [("apce-10x5.toml", "apce_10x5"), ("apce-10x7.toml", "apce_10x7")] {
@@ -186,9 +186,10 @@ fn error_tables() {
 
 /// The propellers over their working range (J from 0 to their run's measured peak efficiency)
 /// where their sections' Reynolds number lies within the section tables (0.75R at 50,000 or
-/// more). The issue asks C_T within 5 % (0.005 near zero thrust) and C_P within 8 %; with these
-/// XFOIL tables the model meets that at 75 of the 10x7's 82 points and 45 of the 10x5's 67
-/// (docs/model.md), and every point within C_T 15 % and C_P 10 %, which this test holds.
+/// more). The validation bounds are C_T within 5 % (0.005 near zero thrust) and C_P within
+/// 8 %; with these XFOIL tables the model meets them at 75 of the 10x7's 82 points and 45 of
+/// the 10x5's 67 (docs/model.md), and every point within C_T 15 % and C_P 10 %, which this
+/// test holds.
 #[test]
 fn propellers_over_their_working_range() {
     for (file, name) in [("apce-10x5.toml", "apce_10x5"), ("apce-10x7.toml", "apce_10x7")] {
@@ -204,7 +205,7 @@ fn propellers_over_their_working_range() {
 }
 
 /// Knight & Hefner's rotors from C_T/sigma 0.04 (6-7 deg collective). The model's thrust runs
-/// 4-15 % high, more as the solidity grows, and its power within 11 %: the issue's 5 % on
+/// 4-15 % high, more as the solidity grows, and its power within 11 %: the 5 % bound on
 /// C_T is not met. The Sheldahl & Klimas tables' attached flow is a synthetic 0.11 per deg
 /// (6.3 per rad) lift slope; a measured slope near 0.1 would take most of the excess
 /// (docs/model.md). This test holds the present envelope, C_T/sigma 16 % and C_P/sigma 11 %.
