@@ -36,11 +36,25 @@ fn forget(p: &Path) {
 
 #[test]
 fn each_study_is_named_once_and_owns_its_folders() {
-    assert_eq!(study::names(), ["missions", "tilt", "oei", "optimal_transition", "wat", "takeoff", "rotor", "sizing"]);
+    assert_eq!(
+        study::names(),
+        ["missions", "tilt", "oei", "optimal_transition", "wat", "takeoff", "rotor", "sizing", "payload_range"]
+    );
     let layout = study::layout();
     for kind in [
-        "summary", "segments", "traces", "rotors", "tilt", "oei", "optimal", "wat", "volume", "takeoff", "rotor",
+        "summary",
+        "segments",
+        "traces",
+        "rotors",
+        "tilt",
+        "oei",
+        "optimal",
+        "wat",
+        "volume",
+        "takeoff",
+        "rotor",
         "sizing",
+        "payload_range",
     ] {
         assert!(layout.kinds.contains(&kind), "{kind}: {:?}", layout.kinds);
     }
@@ -54,6 +68,7 @@ fn each_study_is_named_once_and_owns_its_folders() {
         "takeoff.parquet",
         "rotor.parquet",
         "sizing.parquet",
+        "payload_range.parquet",
         "report.html",
     ] {
         assert!(layout.tables.contains(&table), "{table}: {:?}", layout.tables);

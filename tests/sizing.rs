@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::{floats, Scratch};
 use evtol_mission::catalog;
 use evtol_mission::mission::evaluate::{evaluate, Settings};
 use evtol_mission::mission::pitch::AttitudeSpec;
@@ -12,47 +13,7 @@ use evtol_mission::mission::sizing::{size, BatteryRule, Rules, Scaling};
 use evtol_mission::physics::atmosphere::Atmosphere;
 use evtol_mission::physics::G;
 use evtol_mission::vocab::Landing;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-/// A scratch folder of this test process, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(tag: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("evtol-sizing-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        Scratch(dir)
-    }
-
-    /// Writes `<name>.toml` (`catalog` the shipped one unless the body names its own) and runs it
-    /// into `<name>-out`.
-    fn run(&self, name: &str, body: &str) -> (Output, PathBuf) {
-        let catalog = Path::new(env!("CARGO_MANIFEST_DIR")).join("catalog");
-        let text = if body.contains("catalog =") {
-            body.to_string()
-        } else {
-            format!("catalog = {:?}\n{body}", catalog.display().to_string())
-        };
-        let path = self.0.join(format!("{name}.toml"));
-        std::fs::write(&path, text).unwrap();
-        let out = self.0.join(format!("{name}-out"));
-        let o =
-            Command::new(env!("CARGO_BIN_EXE_evtol")).arg("run").arg(&path).arg("--out").arg(&out).output().unwrap();
-        (o, out)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn floats(path: &Path, name: &str) -> Vec<f64> {
-    common::texts(path, name).iter().map(|s| s.parse().unwrap_or(f64::NAN)).collect()
-}
+use std::path::Path;
 
 /// The mission both runs fly: a 25 km route with the 20-minute rotorcraft reserve, held level.
 const MISSION: &str = "attitude = \"level\"\natmosphere = \"isa\"\n[reserve]\npreset = \"14cfr91.151-rotorcraft\"\n\
@@ -60,7 +21,7 @@ const MISSION: &str = "attitude = \"level\"\natmosphere = \"isa\"\n[reserve]\npr
 
 #[test]
 fn a_sized_file_flies_its_mission_again() {
-    let s = Scratch::new("again");
+    let s = Scratch::new("sizing-again");
     let (o, out) = s.run("size", &format!("study = \"sizing\"\naircraft = [\"s4-like-p42a\"]\n{MISSION}"));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let table = out.join("sizing.parquet");
@@ -89,6 +50,16 @@ fn a_sized_file_flies_its_mission_again() {
     let flown: f64 = floats(&summary, "total_energy_kwh").iter().sum();
     assert!((flown / energy - 1.0).abs() < 1e-12, "flown again {flown} kWh, sized {energy} kWh");
     assert!(common::texts(&summary, "status").iter().all(|s| s != "failed"));
+    // Its payload-range diagram: at its payload (the greatest, at the sized mass) it flies the
+    // route it was sized to, and a little farther, its pack's strings rounded up.
+    let mission = MISSION.replace("distance_km = 25\n", "");
+    let body = format!("study = \"payload_range\"\ncatalog = {catalog:?}\naircraft = [\"{id}\"]\n{mission}");
+    let (o, diagram) = s.run("diagram", &format!("{body}[payload_range]\npoints = 2\n"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = diagram.join("payload_range.parquet");
+    assert_eq!(floats(&t, "takeoff_mass_kg")[0], mtow);
+    let range = floats(&t, "range_km")[0];
+    assert!((25.0..27.5).contains(&range), "{range} km at the sized payload, sized to 25 km");
 }
 
 #[test]
@@ -96,7 +67,7 @@ fn a_sizing_that_cannot_close_says_why() {
     // The VX4-like on P42A cells over 50 km: each kg added asks more than a kg (its battery
     // alone some 0.46 kg), so no mass closes; the run exits 3 with the row failed, and the other
     // aircraft's sizing is written.
-    let s = Scratch::new("close");
+    let s = Scratch::new("sizing-close");
     let body = format!(
         "study = \"sizing\"\naircraft = [\"vx4-like-p42a\", \"s4-like-p42a\"]\n{}",
         MISSION.replace("distance_km = 25", "distance_km = 50")
@@ -117,7 +88,7 @@ fn a_sizing_that_cannot_close_says_why() {
 fn a_swept_rule_is_the_rule_flown() {
     // The hover disk loading swept: each row holds its own (the rotors scaled to it exactly),
     // in its p_ column; a heavier loading makes smaller rotors, whose blades and hubs weigh less.
-    let s = Scratch::new("swept");
+    let s = Scratch::new("sizing-swept");
     let body = format!(
         "study = \"sizing\"\naircraft = [\"s4-like-p42a\"]\n{MISSION}\n[[sweep]]\n[sweep.parameters]\n\
          \"sizing.disk_loading_n_m2\" = [400, 600]\n"
@@ -138,7 +109,7 @@ fn a_swept_rule_is_the_rule_flown() {
 
 #[test]
 fn a_rule_given_twice_is_refused_at_load() {
-    let s = Scratch::new("refused");
+    let s = Scratch::new("sizing-refused");
     let body = format!(
         "study = \"sizing\"\naircraft = [\"s4-like-p42a\"]\n{MISSION}\n[sizing]\nrotors = \"diameter\"\n\
          disk_loading_n_m2 = 500\n"

@@ -7,6 +7,7 @@ pub mod evaluate;
 pub mod fly;
 pub mod oei;
 pub mod pack;
+pub mod payload_range;
 pub mod pitch;
 pub mod plan;
 pub mod quadrature;

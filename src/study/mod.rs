@@ -7,6 +7,7 @@
 pub mod mission;
 pub mod oei;
 pub mod optimal;
+pub mod payload_range;
 pub mod rotor;
 pub mod sizing;
 pub mod takeoff;
@@ -126,6 +127,7 @@ pub fn each(v: &mut impl Visitor) {
     v.visit::<takeoff::Takeoff>();
     v.visit::<rotor::Rotor>();
     v.visit::<sizing::Sizing>();
+    v.visit::<payload_range::PayloadRange>();
 }
 
 /// Calls `v` for the study named `name` alone: false if no study has that name.

@@ -2,7 +2,49 @@
 //! uses what it needs of it).
 #![allow(dead_code)]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A scratch folder of this test process (`evtol-<tag>-<pid>` in the temporary folder), removed
+/// when dropped.
+pub struct Scratch(pub PathBuf);
+
+impl Scratch {
+    pub fn new(tag: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("evtol-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+
+    /// Writes `<name>.toml` (`catalog` the shipped one unless the body names its own) and runs it
+    /// into `<name>-out`.
+    pub fn run(&self, name: &str, body: &str) -> (Output, PathBuf) {
+        let catalog = Path::new(env!("CARGO_MANIFEST_DIR")).join("catalog");
+        let text = if body.contains("catalog =") {
+            body.to_string()
+        } else {
+            format!("catalog = {:?}\n{body}", catalog.display().to_string())
+        };
+        let path = self.0.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = self.0.join(format!("{name}-out"));
+        let o =
+            Command::new(env!("CARGO_BIN_EXE_evtol")).arg("run").arg(&path).arg("--out").arg(&out).output().unwrap();
+        (o, out)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A number column of a run's table, in row order (null as NaN).
+pub fn floats(path: &Path, name: &str) -> Vec<f64> {
+    texts(path, name).iter().map(|s| s.parse().unwrap_or(f64::NAN)).collect()
+}
 
 /// A text or number column of a run's table as text, in row order.
 pub fn texts(path: &Path, name: &str) -> Vec<String> {
