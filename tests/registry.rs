@@ -84,6 +84,7 @@ fn each_study_is_named_once_and_owns_its_folders() {
         ("validation/apce-10x7", "rotor"),
         ("validation/knight-hefner-1937", "rotor"),
         ("sizing", "sizing"),
+        ("payload-range", "payload_range"),
     ] {
         let (_, choice) = study::load(Path::new(&format!("pipelines/{file}.toml"))).unwrap();
         assert_eq!(choice.name, name, "{file}");
@@ -95,14 +96,19 @@ fn a_study_reads_its_own_table_with_its_defaults() {
     let (_, choice) = study::load(Path::new("pipelines/tilt-study.toml")).unwrap();
     let tilt = choice.load::<Tilt>().unwrap();
     assert_eq!(tilt.spec.shaft_deg, [90.0, 60.0, 30.0, 0.0]);
-    assert!(!choice.flies_missions(), "the tilt study holds shaft angles at steady speeds");
+    assert!(!choice.writes_steps(), "the tilt study holds shaft angles at steady speeds");
     // No [optimal] table: the defaults, each with its source in `OptimalSpec`.
     let defaults = pipeline("optimal-defaults", "study = \"optimal_transition\"\n");
     let (_, choice) = study::load(&defaults).unwrap();
     forget(&defaults);
     let o = choice.load::<Optimal>().unwrap();
     assert_eq!((o.spec.max_longitudinal_g, o.spec.max_vertical_g, o.spec.max_evaluations), (0.15, 0.1, 1500));
-    assert!(choice.flies_missions());
+    // It flies missions, but writes its own table, not their steps: its plan keeps no traces.
+    assert!(!choice.writes_steps());
+    let (plan, choice) = study::load(Path::new("pipelines/fleet.toml")).unwrap();
+    assert!(choice.writes_steps() && plan.settings.keep_traces, "the missions study writes them");
+    let (plan, _) = study::load(Path::new("pipelines/sizing.toml")).unwrap();
+    assert!(!plan.settings.keep_traces, "sizing flies its trials for their totals");
 }
 
 #[test]

@@ -42,7 +42,10 @@ fn a_sized_file_flies_its_mission_again() {
     assert_eq!(files.len(), 1);
     let id = files[0].path().file_stem().unwrap().to_string_lossy().into_owned();
     let catalog = out.join("catalog").display().to_string();
-    let (o, again) = s.run("again", &format!("catalog = {catalog:?}\naircraft = [\"{id}\"]\n{MISSION}"));
+    // (summaries only: steps sized by the tolerance, as the sizing flew them)
+    let body =
+        format!("catalog = {catalog:?}\naircraft = [\"{id}\"]\n{MISSION}[outputs]\ntraces = false\nrotors = false\n");
+    let (o, again) = s.run("again", &body);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = again.join("summary.parquet");
     let file = catalog::load(&files[0].path()).unwrap();

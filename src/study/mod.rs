@@ -218,9 +218,17 @@ impl Choice {
         of.1
     }
 
-    /// Whether the chosen study flies Table 1's missions.
-    pub fn flies_missions(&self) -> bool {
-        self.flies() == Flies::Missions
+    /// Whether the chosen study writes its missions' time steps (its kinds hold `traces`).
+    pub fn writes_steps(&self) -> bool {
+        struct Of(bool);
+        impl Visitor for Of {
+            fn visit<S: Study>(&mut self) {
+                self.0 = S::KINDS.contains(&"traces");
+            }
+        }
+        let mut w = Of(false);
+        with_study(self.name, &mut w);
+        w.0
     }
 
     /// What the chosen study's cases fly (the memory estimate counts it).
@@ -292,24 +300,29 @@ pub fn load_within(path: &Path, memory: u64) -> Result<(Plan, Choice), PipelineE
         reason,
     };
     let choice = Choice::take(&mut table).map_err(|(field, reason)| error(field, reason))?;
-    // A study that flies no mission's steps has none to write: asking for them is refused, not
-    // ignored.
-    if !choice.flies_missions() {
+    // A study that writes no mission's steps (its own tables hold its results) has none to
+    // write: asking for them is refused, not ignored, and its missions are flown for their
+    // totals (steps sized by the tolerance where the file gives one).
+    let steps = choice.writes_steps();
+    if !steps {
         let outputs = table.get("outputs").and_then(|o| o.as_table());
         for key in ["traces", "rotors"] {
             if outputs.and_then(|o| o.get(key)) == Some(&toml::Value::Boolean(true)) {
                 return Err(error(
                     format!("outputs.{key}"),
                     format!(
-                        "study = \"{}\" flies no mission's time steps, so it has none to write (its own tables \
-                         hold its results): remove it",
+                        "study = \"{}\" writes no mission's time steps (its own tables hold its results): remove \
+                         it",
                         choice.name
                     ),
                 ));
             }
         }
     }
-    let plan = Plan::from_table(path, &text, table, memory, choice.settable())?;
+    let mut plan = Plan::from_table(path, &text, table, memory, choice.settable())?;
+    if !steps {
+        plan.settings.keep_traces = false;
+    }
     Ok((plan, choice))
 }
 

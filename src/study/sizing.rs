@@ -428,7 +428,7 @@ fn catalog_text(s: &Sizings, landing: Landing, z: &Sized) -> String {
     t.insert("name".into(), toml::Value::String(format!("{name}, sized")));
     format!(
         "# {}: {} sized to its route by `study = \"sizing\"` (case {}, {} landing): {} kg, {} kWh.\n\
-         # Flown through the missions study with the sizing run's mission, it draws {} kWh.\n{}",
+         # Flown through the missions study with the sizing run's mission and steps (no traces or rotors kept), it draws {} kWh.\n{}",
         file_stem(s, landing),
         s.aircraft_id,
         s.case_id,
