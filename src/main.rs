@@ -235,7 +235,7 @@ fn run(path: &Path, args: RunArgs) -> ExitCode {
     if rerun.is_some() {
         plan.settings.keep_traces = true;
     }
-    let mut need = pipeline::budget::estimate(&plan, shard, study.flies());
+    let mut need = pipeline::budget::estimate(&plan, shard, study.flies(), study.keeps(&plan));
     if rerun.is_some() {
         let (k, n) = shard.unwrap_or((1, 1));
         let cases = plan.shard(k, n);

@@ -111,6 +111,52 @@ fn a_swept_rule_is_the_rule_flown() {
 }
 
 #[test]
+fn cells_of_a_given_specific_energy_weigh_their_energy_over_it() {
+    // Two cell technologies by two disk loadings: each pack's cells weigh their energy (the
+    // P42A's, 4.2 Ah over its OCV curve) over the specific energy swept, times 1.42 for the pack;
+    // better cells close a lighter aircraft. With plots, the run draws the Pareto front, the
+    // carpet (two swept variables) and each sized aircraft's payload-range, and its page.
+    let s = Scratch::new("sizing-cells");
+    let body = format!(
+        "study = \"sizing\"\naircraft = [\"s4-like-p42a\"]\n{MISSION}[outputs]\nplots = true\n[[sweep]]\n\
+         mode = \"cartesian\"\n[sweep.parameters]\n\"sizing.cell_specific_energy_wh_kg\" = [250, 300]\n\
+         \"sizing.disk_loading_n_m2\" = [400, 500]\n"
+    );
+    let (o, out) = s.run("cells", &body);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = out.join("sizing.parquet");
+    let cell = catalog::load(Path::new("catalog/s4-like-p42a.toml")).unwrap().pack.unwrap().cell.energy();
+    let (swept, held) =
+        (floats(&table, "p_sizing_cell_specific_energy_wh_kg"), floats(&table, "cell_specific_energy_wh_kg"));
+    let (strings, battery, mtow) =
+        (floats(&table, "battery_parallel"), floats(&table, "battery_kg"), floats(&table, "mtow_kg"));
+    let dl = floats(&table, "p_sizing_disk_loading_n_m2");
+    assert_eq!(swept.len(), 4);
+    for i in 0..4 {
+        assert_eq!(swept[i], held[i]);
+        let cells = strings[i] * 200.0 * cell / (swept[i] * 3600.0);
+        assert!(
+            (battery[i] - 1.42 * cells).abs() < 1e-9,
+            "{} kg for {} cells' {cells} kg",
+            battery[i],
+            strings[i] * 200.0
+        );
+    }
+    for i in 0..4 {
+        for j in 0..4 {
+            if dl[i] == dl[j] && swept[i] < swept[j] {
+                assert!(mtow[j] < mtow[i], "{} kg at {} Wh/kg, {} kg at {}", mtow[j], swept[j], mtow[i], swept[i]);
+            }
+        }
+    }
+    for f in ["sizing_pareto.png", "sizing_carpet.png", "sizing_payload_range.png"] {
+        assert!(out.join("plots").join(f).is_file(), "{f}");
+    }
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(page.contains("<h2>Designs</h2>") && page.contains("s4-like-p42a"), "{}", &page[..page.len().min(2000)]);
+}
+
+#[test]
 fn a_rule_given_twice_is_refused_at_load() {
     let s = Scratch::new("sizing-refused");
     let body = format!(
@@ -151,6 +197,7 @@ fn the_ideal_store_closes_at_its_loadings() {
         tolerance: 0.01,
         max_iterations: 50,
         max_mass: 20_000.0,
+        cell_specific_energy: None,
     };
     let sized = size(path, &table, &params, Landing::Vertical, settings, &rules).unwrap();
     let m = sized.aircraft.mass;

@@ -67,6 +67,9 @@ pub struct Rules {
     pub max_iterations: usize,
     /// Beyond this mass the iteration has diverged, kg.
     pub max_mass: f64,
+    /// The cells' specific energy, J/kg (None: the template's): a pack's cells weigh their
+    /// energy over it, an ideal store its energy over it divided by the pack over its cells.
+    pub cell_specific_energy: Option<f64>,
 }
 
 /// A design: what the rules set at one mass.
@@ -104,6 +107,9 @@ pub struct Sized {
     /// The hover disk loading and wing loading, N/m^2.
     pub disk_loading: f64,
     pub wing_loading: f64,
+    /// The cells' specific energy, J/kg: a pack's cell energy over its mass, or an ideal store's
+    /// pack specific energy times the pack over its cells.
+    pub cell_specific_energy: f64,
 }
 
 /// A sizing that did not close: after how many flights, at what mass, and why.
@@ -141,6 +147,9 @@ pub fn size(
     };
     let cell = match &base.pack {
         None => None,
+        Some(p) if rules.cell_specific_energy.is_some() => {
+            Some((p.clone(), p.cell.energy() / rules.cell_specific_energy.unwrap_or(f64::NAN)))
+        }
         Some(p) => {
             let grams = template
                 .get("battery")
@@ -229,6 +238,20 @@ impl Sizer<'_> {
             // (rounded up to the Wh: the store holds the energy as its file reads it back)
             None => {
                 t.insert("battery_energy_kwh".into(), num((d.energy / 3.6e3).ceil() / 1e3));
+            }
+        }
+        // The cells the rule gives, weighed as the file will weigh them when sized again.
+        if let Some(e) = self.rules.cell_specific_energy {
+            match (&self.cell, t.get_mut("battery").and_then(|b| b.get_mut("cell")).and_then(|c| c.as_table_mut())) {
+                (Some((_, kg)), Some(cell)) => {
+                    cell.insert("mass_g".into(), num(kg * 1e3));
+                }
+                (None, _) => {
+                    if let Some(w) = t.get_mut("weights").and_then(|w| w.as_table_mut()) {
+                        w.insert("pack_specific_energy_wh_kg".into(), num(e / self.weights.pack_over_cells / 3600.0));
+                    }
+                }
+                _ => {}
             }
         }
         if let Some(rotors) = t.get_mut("rotors").and_then(|r| r.as_array_mut()) {
@@ -345,9 +368,22 @@ impl Sizer<'_> {
         })
     }
 
+    /// The cells' specific energy, J/kg.
+    fn cell_specific_energy(&self) -> f64 {
+        match (&self.cell, self.rules.cell_specific_energy) {
+            (_, Some(e)) => e,
+            (Some((p, kg)), None) => p.cell.energy() / kg,
+            (None, None) => self.weights.pack_specific_energy.unwrap_or(f64::NAN) * self.weights.pack_over_cells,
+        }
+    }
+
     /// An ideal store's mass, kg, for `energy` J.
     fn store_mass(&self, energy: f64) -> f64 {
-        energy / self.weights.pack_specific_energy.unwrap_or(f64::INFINITY)
+        let specific = match self.rules.cell_specific_energy {
+            Some(e) => e / self.weights.pack_over_cells,
+            None => self.weights.pack_specific_energy.unwrap_or(f64::INFINITY),
+        };
+        energy / specific
     }
 
     /// A pack's mass, kg, of `parallel` strings (continuous while iterating).
@@ -489,6 +525,7 @@ impl Sizer<'_> {
                         battery_sized_by,
                         disk_loading: weight / (self.hover_area() * sized.scale * sized.scale),
                         wing_loading: weight / sized.wing_area,
+                        cell_specific_energy: self.cell_specific_energy(),
                     });
                 }
                 // A pack that meets a limit takes a string more.

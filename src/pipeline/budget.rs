@@ -191,7 +191,7 @@ pub fn phase_instants(params: &MissionParams, phase: Phase) -> u64 {
 
 /// The estimate for a run of `plan` (or a shard of it) whose study flies `flies`. The chunk in
 /// flight is shared by the threads; each thread's case in flight works with its own memory.
-pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>, flies: Flies) -> Need {
+pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>, flies: Flies, keeps: bool) -> Need {
     let (k, n) = shard.unwrap_or((1, 1));
     let cases = plan.shard(k, n);
     let mut need = Need {
@@ -271,13 +271,16 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>, flies: Flies) -> Nee
             }
             let n = steps(&p, landings);
             need.steps_per_case = need.steps_per_case.max(n);
-            if plan.settings.keep_traces || *pack {
-                // With a pack and traces, its state at every step too.
-                let pack_bytes = if *pack && plan.settings.keep_traces { PACK_STEP_BYTES } else { 0 };
-                per_case = per_case.max(n * (STEP_BYTES + groups * GROUP_STEP_BYTES + pack_bytes) + 4 * MISSION_BYTES);
+            let step = STEP_BYTES + groups * GROUP_STEP_BYTES;
+            // A pack keeps every step while its case is flown (dropped after, without traces).
+            let flown = if *pack && !plan.settings.keep_traces { n * step } else { 0 };
+            if plan.settings.keep_traces {
+                // With a pack, its state at every step too.
+                let pack_bytes = if *pack { PACK_STEP_BYTES } else { 0 };
+                per_case = per_case.max(n * (step + pack_bytes) + 4 * MISSION_BYTES);
             }
             let keep = !plan.settings.steps_by_tolerance(&p);
-            need.working_per_case = need.working_per_case.max(search(keep));
+            need.working_per_case = need.working_per_case.max(search(keep) + flown);
             let mut row = 0;
             if plan.outputs.traces {
                 row += TRACE_ROW_BYTES;
@@ -297,7 +300,8 @@ pub fn estimate(plan: &Plan, shard: Option<(usize, usize)>, flies: Flies) -> Nee
     need.results = per_case.saturating_mul((2 * chunk).min(need.cases.max(1)));
     // The columns of the chunk being encoded.
     need.writer = writer_rows.saturating_mul(chunk);
-    if plan.outputs.plots {
+    // A study that keeps its outcomes for its figures (`Study::keeps`) holds every case's.
+    if keeps {
         need.plots = per_case.saturating_mul(need.cases);
     }
     // A whole run consolidates what it wrote (a shard leaves that to `evtol aggregate`).

@@ -231,6 +231,20 @@ impl Choice {
         w.0
     }
 
+    /// Whether the chosen study keeps every outcome of a whole run of `plan` for its figures
+    /// (`Study::keeps`; the memory estimate counts them).
+    pub fn keeps(&self, plan: &Plan) -> bool {
+        struct Of<'a>(&'a Choice, &'a Plan, bool);
+        impl Visitor for Of<'_> {
+            fn visit<S: Study>(&mut self) {
+                self.2 = self.0.load::<S>().is_ok_and(|s| s.keeps(self.1));
+            }
+        }
+        let mut k = Of(self, plan, false);
+        with_study(self.name, &mut k);
+        k.2
+    }
+
     /// What the chosen study's cases fly (the memory estimate counts it).
     pub fn flies(&self) -> Flies {
         struct Of(Flies);
@@ -322,6 +336,8 @@ pub fn load_within(path: &Path, memory: u64) -> Result<(Plan, Choice), PipelineE
     let mut plan = Plan::from_table(path, &text, table, memory, choice.settable())?;
     if !steps {
         plan.settings.keep_traces = false;
+        plan.outputs.traces = false;
+        plan.outputs.rotors = false;
     }
     Ok((plan, choice))
 }

@@ -44,6 +44,10 @@ pub struct SizingSpec {
     pub max_iterations: u32,
     /// Above this the iteration has diverged, kg.
     pub max_mass_kg: f64,
+    /// The cells' specific energy, Wh/kg (absent: the template's cells, or its ideal store's
+    /// pack specific energy): a pack's cells weigh their energy over it, an ideal store its
+    /// energy over it divided by the pack over its cells.
+    pub cell_specific_energy_wh_kg: Option<f64>,
     /// Write each sized aircraft's catalog file under `catalog/` (at most `MAX_FILES` of them;
     /// `sizing.parquet`'s `catalog_toml` holds every one).
     pub write_catalog: bool,
@@ -82,6 +86,7 @@ impl Default for SizingSpec {
             tolerance_kg: 0.01,
             max_iterations: 50,
             max_mass_kg: 20_000.0,
+            cell_specific_energy_wh_kg: None,
             write_catalog: true,
         }
     }
@@ -121,6 +126,12 @@ impl SizingSpec {
         if !(self.max_mass_kg.is_finite() && (1.0..=100_000.0).contains(&self.max_mass_kg)) {
             return bad("max_mass_kg", "must be within [1, 100000] kg");
         }
+        if !positive(self.cell_specific_energy_wh_kg, 50.0, 2000.0) {
+            return bad(
+                "cell_specific_energy_wh_kg",
+                "must be within [50, 2000] Wh/kg (a lead-acid cell's to beyond lithium-sulphur's)",
+            );
+        }
         use crate::mission::sizing::Scaling;
         let scaling = |held: bool, v: Option<f64>| if held { Scaling::Held } else { Scaling::Loading(v) };
         Ok(Rules {
@@ -133,6 +144,7 @@ impl SizingSpec {
             tolerance: self.tolerance_kg,
             max_iterations: self.max_iterations as usize,
             max_mass: self.max_mass_kg,
+            cell_specific_energy: self.cell_specific_energy_wh_kg.map(|e| e * 3600.0),
         })
     }
 }
@@ -156,7 +168,8 @@ impl Study for Sizing {
     const SETTINGS: Option<&'static str> = Some("sizing");
     const SWEEPS_SETTINGS: bool = true;
     const KINDS: &'static [&'static str] = &["sizing", "sizing_rotors"];
-    const TABLES: &'static [&'static str] = &["sizing.parquet", "sizing_rotors.parquet", "catalog"];
+    const TABLES: &'static [&'static str] =
+        &["sizing.parquet", "sizing_rotors.parquet", "catalog", "plots", "report.html"];
     type Outcome = Sizings;
 
     fn load(settings: Option<toml::Value>) -> Result<Self, (String, String)> {
@@ -269,6 +282,11 @@ impl Study for Sizing {
                 "battery_parallel",
                 rows.iter().map(|r| ok(r).and_then(|s| s.aircraft.pack.as_ref().map(|p| p.parallel))),
             )
+            .float(
+                "cell_specific_energy_wh_kg",
+                "Wh/kg",
+                rows.iter().map(|r| ok(r).map(|s| s.cell_specific_energy / 3600.0)),
+            )
             .text("battery_sized_by", rows.iter().map(|r| ok(r).map(|s| s.battery_sized_by.as_str())))
             .float("disk_loading_n_m2", "N/m^2", rows.iter().map(|r| ok(r).map(|s| s.disk_loading)))
             .float("wing_loading_n_m2", "N/m^2", rows.iter().map(|r| ok(r).map(|s| s.wing_loading)))
@@ -327,7 +345,11 @@ impl Study for Sizing {
             )
             .text(
                 "catalog_toml",
-                rows.iter().map(|r| ok(r).map(|s| catalog_text(r.0, r.1.map_or(Landing::Vertical, |x| x.landing), s))),
+                rows.iter().map(|r| {
+                    ok(r)
+                        .filter(|_| self.spec.write_catalog)
+                        .map(|s| catalog_text(r.0, r.1.map_or(Landing::Vertical, |x| x.landing), s))
+                }),
             );
         // A row per sized rotor group.
         let groups: Vec<(&Sizings, Landing, &Sized, usize)> = rows
@@ -362,17 +384,44 @@ impl Study for Sizing {
             .flat_map(|(s, rows)| rows.iter().filter_map(move |r| Some((s, r, &**r.result.as_ref().ok()?))))
             .collect();
         let write = self.spec.write_catalog && sized.len() <= MAX_FILES;
-        if !write || sized.is_empty() {
-            return Ok(None);
+        if write && !sized.is_empty() {
+            let out = dir.join("catalog");
+            std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+            for (s, r, z) in &sized {
+                let entry = plan.aircraft.iter().find(|a| a.id == s.aircraft_id).ok_or("an outcome of no aircraft")?;
+                copy_referenced(&z.table, entry.path.parent().unwrap_or(Path::new(".")), &out)?;
+                let path = out.join(format!("{}.toml", file_stem(s, r.landing)));
+                std::fs::write(&path, catalog_text(s, r.landing, z)).map_err(|e| format!("{}: {e}", path.display()))?;
+            }
         }
-        let out = dir.join("catalog");
-        std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
-        for (s, r, z) in &sized {
-            let entry = plan.aircraft.iter().find(|a| a.id == s.aircraft_id).ok_or("an outcome of no aircraft")?;
-            copy_referenced(&z.table, entry.path.parent().unwrap_or(Path::new(".")), &out)?;
-            let path = out.join(format!("{}.toml", file_stem(s, r.landing)));
-            std::fs::write(&path, catalog_text(s, r.landing, z)).map_err(|e| format!("{}: {e}", path.display()))?;
+        use crate::output::present::design;
+        let designs = design::Designs::read(dir)?;
+        if plan.outputs.plots {
+            // Each kept sized aircraft's payload-range diagram (the first twelve), on the
+            // sizing's mission flown as far as its battery allows.
+            let diagrams: Vec<(String, f64, Vec<crate::mission::payload_range::Point>)> = sized
+                .iter()
+                .take(12)
+                .filter_map(|(s, r, z)| {
+                    let case = plan.cases.iter().find(|k| k.index == s.case_index)?;
+                    let (_, mut params) = plan.resolve_table(case).ok()?;
+                    params.distance_km = 0.0;
+                    let payload = z.weights.payload;
+                    let points = crate::mission::payload_range::diagram(
+                        &z.aircraft,
+                        &params,
+                        r.landing,
+                        plan.settings,
+                        z.aircraft.mass - payload,
+                        payload,
+                        11,
+                    );
+                    Some((file_stem(s, r.landing), payload, points))
+                })
+                .collect();
+            design::charts(&dir.join("plots"), &designs, &diagrams)?;
         }
+        crate::output::present::report::write_study(dir, &design::body(&designs))?;
         Ok(None)
     }
 

@@ -5,6 +5,7 @@
 
 pub mod aggregate;
 pub mod compare;
+pub mod design;
 pub mod figures;
 pub mod plots;
 pub mod report;

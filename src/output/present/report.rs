@@ -104,17 +104,7 @@ fn route_matrix(fleet: &DataFrame) -> Option<String> {
 pub fn render(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<String, String> {
     let manifests = read_complete(dir)?;
     let m: &Manifest = &manifests[0];
-    let mut h = String::new();
-    let _ = write!(
-        h,
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>evtol run {run}</title>\n<style>\
-         body{{font-family:sans-serif;margin:2em;color:#222}} table{{border-collapse:collapse;font-size:13px}}\
-         td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}} td.t,th{{text-align:left}}\
-         tr.failed td,td.failed{{background:#fde0e0}} pre{{background:#f6f6f6;padding:1em;overflow-x:auto}}\
-         img{{max-width:100%;border:1px solid #ddd;margin:0.5em 0}} dt{{font-weight:bold}}</style></head><body>\n\
-         <h1>evtol run <code>{run}</code></h1>\n",
-        run = escape(&m.run)
-    );
+    let mut h = head(&m.run);
     let cases: usize = manifests.iter().map(|m| m.cases).sum();
     let failed: usize = manifests.iter().map(|m| m.failed).sum();
     let _ = writeln!(h, "<p>{cases} cases, {failed} failed, {} fleet rows.</p>", shown.rows);
@@ -165,6 +155,29 @@ pub fn render(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<Str
         }
         let _ = writeln!(h, "</ul>");
     }
+    charts(dir, &mut h)?;
+    provenance(&manifests, &mut h);
+    Ok(h)
+}
+
+/// A page's head and title.
+fn head(run: &str) -> String {
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>evtol run {run}</title>\n<style>\
+         body{{font-family:sans-serif;margin:2em;color:#222}} table{{border-collapse:collapse;font-size:13px}}\
+         td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}} td.t,th{{text-align:left}}\
+         tr.failed td,td.failed{{background:#fde0e0}} pre{{background:#f6f6f6;padding:1em;overflow-x:auto}}\
+         img{{max-width:100%;border:1px solid #ddd;margin:0.5em 0}} dt{{font-weight:bold}}</style></head><body>\n\
+         <h1>evtol run <code>{run}</code></h1>\n",
+        run = escape(run)
+    );
+    h
+}
+
+/// Every chart of `dir/plots`, inline.
+fn charts(dir: &Path, h: &mut String) -> Result<(), String> {
     // The charts, inline.
     let mut pngs: Vec<std::path::PathBuf> = std::fs::read_dir(dir.join("plots"))
         .into_iter()
@@ -187,6 +200,12 @@ pub fn render(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<Str
             );
         }
     }
+    Ok(())
+}
+
+/// The run's provenance, and the page's end.
+fn provenance(manifests: &[Manifest], h: &mut String) {
+    let m = &manifests[0];
     // Provenance.
     let _ = writeln!(h, "<h2>Provenance</h2>\n<dl>");
     let settings = m.settings.to_string();
@@ -204,7 +223,28 @@ pub fn render(dir: &Path, shown: &Shown, comparison: Option<&str>) -> Result<Str
         let _ = writeln!(h, "<li><code>{}</code></li>", escape(pair));
     }
     let _ = writeln!(h, "</ul></dd>\n<dt>shards</dt><dd>{}</dd>\n</dl>\n</body></html>", manifests.len());
+}
+
+/// A study's page for a finished run's folder: its title, `body` (HTML the study writes: its
+/// table, its findings), the charts of `plots/` and the provenance.
+pub fn study_page(dir: &Path, body: &str) -> Result<String, String> {
+    let manifests = read_complete(dir)?;
+    let mut h = head(&manifests[0].run);
+    let cases: usize = manifests.iter().map(|m| m.cases).sum();
+    let failed: usize = manifests.iter().map(|m| m.failed).sum();
+    let _ = writeln!(h, "<p>study <code>{}</code>: {cases} cases, {failed} failed.</p>", escape(&manifests[0].study));
+    h.push_str(body);
+    charts(dir, &mut h)?;
+    provenance(&manifests, &mut h);
     Ok(h)
+}
+
+/// Writes a study's page (`study_page`) to `dir/report.html` atomically.
+pub fn write_study(dir: &Path, body: &str) -> Result<(), String> {
+    let page = study_page(dir, body)?;
+    let path = dir.join("report.html");
+    crate::output::write::atomic::write_atomically(&path, |f| std::io::Write::write_all(f, page.as_bytes()))
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Writes `dir/report.html` atomically.
