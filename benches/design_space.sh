@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The design space (docs/performance.md): pipelines/design-space.toml's 101,376 designs, each
 # sized by mass closure, held level as shipped; the same with the attitude solved, over one of
-# its twelve cruise speeds (8,448 designs); and an eighth of the level space (two of its sixteen
-# disk loadings), to show the memory flat in the number of designs. Each as wall time, designs/s and
+# its twelve cruise speeds (8,448 designs); and a sixth of the level space (two of its twelve cruise
+# speeds, where most designs close), to show the memory flat in the number of designs. Each as wall time, designs/s and
 # peak resident memory. A timed release run, not a test: run it on a quiet machine.
 #   EVTOL=path/to/evtol bash benches/design_space.sh
 set -euo pipefail
@@ -16,8 +16,7 @@ at_home() { sed -e "s#^catalog = \"../catalog\"#catalog = \"$PWD/catalog\"#" "$@
 at_home "$ship" > "$work/level.toml"
 at_home -e 's/^attitude = "level"/attitude = "solved"/' \
     -e 's/^"mission.cruise_speed_mps" = .*/"mission.cruise_speed_mps" = [62]/' "$ship" > "$work/solved.toml"
-at_home -e 's/^"sizing.disk_loading_n_m2" = .*/"sizing.disk_loading_n_m2" = { from = 200, to = 230, count = 2 }/' \
-    "$ship" > "$work/small.toml"
+at_home -e 's/^"mission.cruise_speed_mps" = .*/"mission.cruise_speed_mps" = [62, 71]/' "$ship" > "$work/small.toml"
 measure() {
     local label=$1 pipeline=$2
     rm -rf "$work/out"
@@ -31,5 +30,5 @@ measure() {
         'BEGIN { printf "%-34s %7d designs %7.1f s %7.0f designs/s %5.0f MB\n", l, n, w, n / w, kb / 1024 }'
 }
 measure "level, the whole space" "$work/level.toml"
-measure "level, two disk loadings" "$work/small.toml"
+measure "level, two cruise speeds" "$work/small.toml"
 measure "solved, one cruise speed" "$work/solved.toml"

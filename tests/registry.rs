@@ -85,6 +85,8 @@ fn each_study_is_named_once_and_owns_its_folders() {
         ("validation/knight-hefner-1937", "rotor"),
         ("sizing", "sizing"),
         ("payload-range", "payload_range"),
+        ("design-space", "sizing"),
+        ("table9-weights", "sizing"),
     ] {
         let (_, choice) = study::load(Path::new(&format!("pipelines/{file}.toml"))).unwrap();
         assert_eq!(choice.name, name, "{file}");

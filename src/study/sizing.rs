@@ -428,42 +428,65 @@ impl Study for Sizing {
     fn consolidate(dir: &Path) -> Result<String, String> {
         use crate::output::present::aggregate::{self, floats, texts};
         let manifests = aggregate::verified(dir)?;
-        let Some(df) = aggregate::consolidate_kind(dir, &manifests, "sizing", &["case_index", "landing"])? else {
-            return Ok("sizing: no case could be built\n".into());
+        // The first rows for the terminal, the rest counted (a design space has 10^5).
+        let (mut lines, mut rows, mut closed) = (Vec::new(), 0usize, 0usize);
+        let mut show = |df: &polars::prelude::DataFrame| -> Result<(), String> {
+            let text = |n: &str| texts(df, n, "sizing");
+            let (aircraft, case, landing, status, reason) =
+                (text("aircraft")?, text("case")?, text("landing")?, text("status")?, text("reason")?);
+            let num = |n: &str| floats(df, n, "sizing");
+            let (mtow, empty, battery, kwh, energy) = (
+                num("mtow_kg")?,
+                num("empty_mass_fraction")?,
+                num("battery_kg")?,
+                num("battery_kwh")?,
+                num("mission_energy_kwh")?,
+            );
+            for i in 0..df.height() {
+                rows += 1;
+                closed += usize::from(status[i] == "ok");
+                if lines.len() >= SHOWN_ROWS {
+                    continue;
+                }
+                lines.push(if status[i] == "ok" {
+                    format!(
+                        "{:<22} {:<13} {:<13} {:>9.1} {:>7.3} {:>9.1} {:>9.1} {:>10.1}",
+                        aircraft[i], case[i], landing[i], mtow[i], empty[i], battery[i], kwh[i], energy[i]
+                    )
+                } else {
+                    format!("{:<22} {:<13} {:<13} failed: {}", aircraft[i], case[i], landing[i], reason[i])
+                });
+            }
+            Ok(())
         };
-        aggregate::consolidate_kind(dir, &manifests, "sizing_rotors", &["case_index", "landing", "group_index"])?;
-        let text = |n: &str| texts(&df, n, "sizing");
-        let (aircraft, case, landing, status, reason) =
-            (text("aircraft")?, text("case")?, text("landing")?, text("status")?, text("reason")?);
-        let num = |n: &str| floats(&df, n, "sizing");
-        let (mtow, empty, battery, kwh, energy) = (
-            num("mtow_kg")?,
-            num("empty_mass_fraction")?,
-            num("battery_kg")?,
-            num("battery_kwh")?,
-            num("mission_energy_kwh")?,
-        );
+        let by = ["case_index", "landing"];
+        if aggregate::consolidate_streamed(dir, &manifests, "sizing", &by, &mut show)?.is_none() {
+            return Ok("sizing: no case could be built\n".into());
+        }
+        let by = ["case_index", "landing", "group_index"];
+        aggregate::consolidate_streamed(dir, &manifests, "sizing_rotors", &by, &mut |_| Ok(()))?;
         let mut s = String::new();
-        let _ = writeln!(s, "sizing: take-off mass closed on the route (sizing.parquet; catalog files under catalog/)");
+        let _ = writeln!(
+            s,
+            "sizing: take-off mass closed on the route, {closed} of {rows} designs (sizing.parquet, report.html)"
+        );
         let _ = writeln!(
             s,
             "{:<22} {:<13} {:<13} {:>9} {:>7} {:>9} {:>9} {:>10}",
             "aircraft", "case", "landing", "mtow_kg", "empty", "batt_kg", "batt_kWh", "energy_kWh"
         );
-        for i in 0..df.height() {
-            if status[i] == "ok" {
-                let _ = writeln!(
-                    s,
-                    "{:<22} {:<13} {:<13} {:>9.1} {:>7.3} {:>9.1} {:>9.1} {:>10.1}",
-                    aircraft[i], case[i], landing[i], mtow[i], empty[i], battery[i], kwh[i], energy[i]
-                );
-            } else {
-                let _ = writeln!(s, "{:<22} {:<13} {:<13} failed: {}", aircraft[i], case[i], landing[i], reason[i]);
-            }
+        for l in &lines {
+            let _ = writeln!(s, "{l}");
+        }
+        if rows > lines.len() {
+            let _ = writeln!(s, "... and {} more rows in sizing.parquet", rows - lines.len());
         }
         Ok(s)
     }
 }
+
+/// Rows of `sizing.parquet` the terminal shows.
+const SHOWN_ROWS: usize = 40;
 
 /// A sized aircraft's file name: its template's id, its case and landing.
 fn file_stem(s: &Sizings, landing: Landing) -> String {

@@ -358,6 +358,41 @@ fn read_sorted(dir: &Path, groups: &[(String, Vec<String>)], by: &[&str]) -> Res
     Ok(Some(aircraft_first(&lf.sort(by.to_vec(), order).collect().map_err(err)?)?))
 }
 
+/// Consolidates one kind's parts into `<kind>.parquet` streamed, a generation of chunk numbers
+/// at a time (each sorted by `by`: a chunk number's cases follow those of the one before, so the
+/// whole is in case order), handing each generation's frame to `each` before it is written.
+/// The rows written, or None where the run wrote no part of the kind. At most a generation and a
+/// row group in memory, however many rows the table has.
+pub fn consolidate_streamed(
+    dir: &Path,
+    manifests: &[Manifest],
+    kind: &str,
+    by: &[&str],
+    each: &mut dyn FnMut(&DataFrame) -> Result<(), String>,
+) -> Result<Option<usize>, String> {
+    let gens = generations(manifests, &[kind])?;
+    if gens.iter().all(|g| g[0].is_empty()) {
+        return Ok(None);
+    }
+    let path = dir.join(format!("{kind}.parquet"));
+    let mut rows = 0;
+    crate::output::write::atomic::write_atomically(&path, |f| {
+        let stream = || -> Result<usize, String> {
+            let mut sink = Sink::new(f, &manifests[0]);
+            for g in &gens {
+                let Some(df) = read_sorted(dir, &g[0], by)? else { continue };
+                each(&df)?;
+                sink.push(df)?;
+            }
+            sink.finish()
+        };
+        rows = stream().map_err(std::io::Error::other)?;
+        Ok(())
+    })
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(Some(rows))
+}
+
 /// Checks the manifests against the files, consolidates and writes the aggregate outputs:
 /// `summary.parquet`, `segments.parquet` and `fleet.parquet`, streamed a chunk number at a time
 /// (at most the run's shards x one chunk of cases in memory, however many cases the run has).
