@@ -50,6 +50,14 @@ fn a_sized_file_flies_its_mission_again() {
     let summary = again.join("summary.parquet");
     let file = catalog::load(&files[0].path()).unwrap();
     assert_eq!(file.mass, mtow);
+    // Its tail at the template's volume coefficients over the held arm: the tailplane's area
+    // grows as the wing's area times its chord, the fin's as the area times the span; with the
+    // aspect ratio held both go as the wing's area to the 1.5.
+    let template = catalog::load(Path::new("catalog/s4-like-p42a.toml")).unwrap();
+    let (t, f) = (template.weights.unwrap().tail.unwrap(), file.weights.clone().unwrap().tail.unwrap());
+    let k = (file.wing.area / template.wing.area).powf(1.5);
+    assert!((f.0.area / t.0.area / k - 1.0).abs() < 1e-9 && (f.1.area / t.1.area / k - 1.0).abs() < 1e-9);
+    assert!(floats(&table, "horizontal_tail_kg")[0] > 0.0 && floats(&table, "vertical_tail_kg")[0] > 0.0);
     let flown: f64 = floats(&summary, "total_energy_kwh").iter().sum();
     assert!((flown / energy - 1.0).abs() < 1e-12, "flown again {flown} kWh, sized {energy} kWh");
     assert!(common::texts(&summary, "status").iter().all(|s| s != "failed"));

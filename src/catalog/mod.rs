@@ -316,6 +316,8 @@ pub struct Weights {
     pub pack_specific_energy: Option<f64>,
     pub pack_over_cells: f64,
     pub n_ult: f64,
+    /// The horizontal and vertical tail and whether it is a T-tail (None: no tail is weighed).
+    pub tail: Option<(crate::physics::weights::Surface, crate::physics::weights::Surface, bool)>,
 }
 
 /// Table 4's rotor thrust limit, N: the paper's, for every rotor.
@@ -714,7 +716,42 @@ fn weights(w: &spec::WeightsSpec, pack: bool) -> Result<Weights, (String, String
             20.0,
             "1 to 20 g",
         )?,
+        tail: w.tail.as_ref().map(tail).transpose()?,
     })
+}
+
+/// `[weights.tail]`, checked.
+fn tail(
+    t: &spec::TailSpec,
+) -> Result<(crate::physics::weights::Surface, crate::physics::weights::Surface, bool), (String, String)> {
+    use crate::physics::weights::Surface;
+    let field = |f: &str| format!("weights.tail.{f}");
+    let area = |f: &str, v: f64| within(&field(f), v, 0.01, 500.0, "0.01 to 500 m^2");
+    let aspect = |f: &str, v: f64| within(&field(f), v, 0.2, 20.0, "an aspect ratio of 0.2 to 20");
+    let taper = within(&field("taper"), t.taper, 0.05, 1.0, "a taper ratio of 0.05 to 1")?;
+    let thickness = within(
+        &field("thickness_ratio"),
+        t.thickness_ratio.unwrap_or(0.12),
+        0.02,
+        0.5,
+        "a thickness ratio of 0.02 to 0.5",
+    )?;
+    let sweep = within(&field("vertical_sweep_deg"), t.vertical_sweep_deg, 0.0, 60.0, "0 to 60 deg")?.to_radians();
+    let horizontal = Surface {
+        area: area("horizontal_area_m2", t.horizontal_area_m2)?,
+        aspect: aspect("horizontal_aspect_ratio", t.horizontal_aspect_ratio)?,
+        taper,
+        thickness,
+        sweep: 0.0,
+    };
+    let vertical = Surface {
+        area: area("vertical_area_m2", t.vertical_area_m2)?,
+        aspect: aspect("vertical_aspect_ratio", t.vertical_aspect_ratio)?,
+        taper,
+        thickness,
+        sweep,
+    };
+    Ok((horizontal, vertical, t.t_tail))
 }
 
 /// The certified masses, checked: each an aircraft's (1 kg to 100 t), the least below the

@@ -88,6 +88,36 @@ pub struct WeightsSpec {
     /// Ultimate load factor (default 5.7: 3.8 g times 1.5).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ultimate_load_factor: Option<f64>,
+    /// `[weights.tail]`: the tail's surfaces (absent: no tail is weighed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tail: Option<TailSpec>,
+}
+
+/// `[weights.tail]`: the horizontal and vertical tail surfaces (Raymer Eqs. 15.47-15.48).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TailSpec {
+    pub horizontal_area_m2: f64,
+    pub horizontal_aspect_ratio: f64,
+    pub vertical_area_m2: f64,
+    /// The fin's height squared over its area.
+    pub vertical_aspect_ratio: f64,
+    /// Both surfaces' tip chord over root chord (default 1).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub taper: f64,
+    /// Both surfaces' (default 0.12).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thickness_ratio: Option<f64>,
+    /// The fin's quarter-chord sweep (default 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub vertical_sweep_deg: f64,
+    /// The tailplane on top of the fin (default false).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub t_tail: bool,
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 fn is_one(v: &f64) -> bool {

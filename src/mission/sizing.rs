@@ -240,6 +240,13 @@ impl Sizer<'_> {
                 t.insert("battery_energy_kwh".into(), num((d.energy / 3.6e3).ceil() / 1e3));
             }
         }
+        // The tail at the design's wing, as the file will weigh it when sized again.
+        if let (Some((h, v, _)), Some(tail)) =
+            (self.tail(d), t.get_mut("weights").and_then(|w| w.get_mut("tail")).and_then(|x| x.as_table_mut()))
+        {
+            tail.insert("horizontal_area_m2".into(), num(h.area));
+            tail.insert("vertical_area_m2".into(), num(v.area));
+        }
         // The cells the rule gives, weighed as the file will weigh them when sized again.
         if let Some(e) = self.rules.cell_specific_energy {
             match (&self.cell, t.get_mut("battery").and_then(|b| b.get_mut("cell")).and_then(|c| c.as_table_mut())) {
@@ -365,7 +372,21 @@ impl Sizer<'_> {
             rotors,
             electrical_efficiency: self.base.electrical_efficiency,
             avionics: w.avionics,
+            tail: self.tail(d),
         })
+    }
+
+    /// The design's tail: the template's surfaces at the template's tail volume coefficients
+    /// with the tail arm held (Raymer sec. 6.4): the tailplane's area follows the wing's area
+    /// times its mean chord, the fin's the wing's area times its span; aspect ratios held.
+    fn tail(&self, d: &Design) -> Option<(weights::Surface, weights::Surface, bool)> {
+        let (h, v, t_tail) = self.weights.tail?;
+        let w = &self.base.wing;
+        let span0 = (w.area * w.aspect_ratio).sqrt();
+        let chord = |area: f64, span: f64| area / span;
+        let kh = d.wing_area * chord(d.wing_area, d.span) / (w.area * chord(w.area, span0));
+        let kv = d.wing_area * d.span / (w.area * span0);
+        Some((weights::Surface { area: h.area * kh, ..h }, weights::Surface { area: v.area * kv, ..v }, t_tail))
     }
 
     /// The cells' specific energy, J/kg.

@@ -47,6 +47,46 @@ pub fn wing(
     lb * LB
 }
 
+/// One tail surface's planform: area (m^2), aspect ratio, taper ratio, thickness ratio and
+/// quarter-chord sweep (rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Surface {
+    pub area: f64,
+    pub aspect: f64,
+    pub taper: f64,
+    pub thickness: f64,
+    pub sweep: f64,
+}
+
+/// Raymer Eq. 15.47, the general-aviation horizontal tail: mass, kg, at gross mass `gross` kg,
+/// ultimate load factor `n_ult` and cruise dynamic pressure `q` Pa (fitted in lb, ft^2, psf).
+pub fn horizontal_tail(t: &Surface, q: f64, n_ult: f64, gross: f64) -> f64 {
+    let cos = t.sweep.cos();
+    let lb = 0.016
+        * (n_ult * gross / LB).powf(0.414)
+        * (q / PSF).powf(0.168)
+        * (t.area / (FT * FT)).powf(0.896)
+        * (100.0 * t.thickness / cos).powf(-0.12)
+        * (t.aspect / (cos * cos)).powf(0.043)
+        * t.taper.powf(-0.02);
+    lb * LB
+}
+
+/// Raymer Eq. 15.48, the general-aviation vertical tail: mass, kg; `t_tail` where the
+/// horizontal tail sits on top of it (H_t/H_v = 1, else 0).
+pub fn vertical_tail(t: &Surface, t_tail: bool, q: f64, n_ult: f64, gross: f64) -> f64 {
+    let cos = t.sweep.cos();
+    let lb = 0.073
+        * (1.0 + 0.2 * f64::from(u8::from(t_tail)))
+        * (n_ult * gross / LB).powf(0.376)
+        * (q / PSF).powf(0.122)
+        * (t.area / (FT * FT)).powf(0.873)
+        * (100.0 * t.thickness / cos).powf(-0.49)
+        * (t.aspect / (cos * cos)).powf(0.357)
+        * t.taper.powf(0.039);
+    lb * LB
+}
+
 /// Raymer Eq. 15.49, the general-aviation fuselage, unpressurised (no W_press): mass, kg, of a
 /// fuselage of wetted area `wetted` m^2, structural `length` and `depth` (m), with its tail
 /// `tail_arm` m behind the wing (quarter chord to quarter chord), at dynamic pressure `q` (Pa),
@@ -220,12 +260,17 @@ pub struct Inputs {
     pub electrical_efficiency: f64,
     /// Uninstalled avionics, kg.
     pub avionics: f64,
+    /// The tail: horizontal and vertical surfaces (None: no tail is weighed), and whether it is
+    /// a T-tail.
+    pub tail: Option<(Surface, Surface, bool)>,
 }
 
 /// A weight statement, kg.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Breakdown {
     pub wing: f64,
+    pub horizontal_tail: f64,
+    pub vertical_tail: f64,
     pub fuselage: f64,
     pub landing_gear: f64,
     pub blades: f64,
@@ -242,9 +287,9 @@ pub struct Breakdown {
 }
 
 impl Breakdown {
-    /// Wing, fuselage and landing gear.
+    /// Wing, tail, fuselage and landing gear.
     pub fn structure(&self) -> f64 {
-        self.wing + self.fuselage + self.landing_gear
+        self.wing + self.horizontal_tail + self.vertical_tail + self.fuselage + self.landing_gear
     }
 
     /// Rotors (blades and hubs), motors and inverters.
@@ -282,6 +327,10 @@ pub fn breakdown(d: &Inputs) -> Breakdown {
         payload: d.payload,
         ..Breakdown::default()
     };
+    if let Some((h, v, t_tail)) = &d.tail {
+        b.horizontal_tail = horizontal_tail(h, d.q, d.n_ult, d.gross);
+        b.vertical_tail = vertical_tail(v, *t_tail, d.q, d.n_ult, d.gross);
+    }
     b.avionics = avionics(d.avionics);
     b.electrical = electrical(b.avionics);
     let mut cables = Vec::new();
@@ -314,6 +363,32 @@ mod tests {
 
     fn close(got: f64, want: f64, rel: f64) {
         assert!((got / want - 1.0).abs() < rel, "{got} vs {want}");
+    }
+
+    /// The Cessna's tail (SUAVE's Cessna_172.py): the horizontal 5,800 in^2 over a 136 in span,
+    /// 12 % thick, unswept; the vertical 3,500 in^2 over 73 in, taper 27/66, 25 deg, 12 %, not a
+    /// T-tail. SUAVE passes the horizontal tail's projected span in metres (3.4544) where
+    /// Raymer's taper ratio goes: fed the same, Eq. 15.47 gives its 14.90115 kg (re-derived
+    /// independently to 1e-6); Eq. 15.48 gives its 10.50559 kg.
+    #[test]
+    fn the_cessna_tail() {
+        let area = |in2: f64| in2 * IN * IN;
+        let h =
+            Surface { area: area(5800.0), aspect: 136.0 * 136.0 / 5800.0, taper: 3.4544, thickness: 0.12, sweep: 0.0 };
+        close(horizontal_tail(&h, Q, N, W0), 14.90115, 1e-5);
+        let v = Surface {
+            area: area(3500.0),
+            aspect: 73.0 * 73.0 / 3500.0,
+            taper: 27.0 / 66.0,
+            thickness: 0.12,
+            sweep: 25f64.to_radians(),
+        };
+        close(vertical_tail(&v, false, Q, N, W0), 10.50559, 1e-5);
+        // A T-tail's fin carries the tailplane's loads: 1.2 times as heavy (Eq. 15.48).
+        close(vertical_tail(&v, true, Q, N, W0), 1.2 * 10.50559, 1e-5);
+        // A real taper ratio in place of the span: 0.9755 of the quirk's 3.4544^-0.02 undone.
+        let tapered = Surface { taper: 1.0, ..h };
+        close(horizontal_tail(&tapered, Q, N, W0), 14.90115 * 3.4544f64.powf(0.02), 1e-5);
     }
 
     #[test]

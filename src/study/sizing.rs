@@ -266,6 +266,8 @@ impl Study for Sizing {
             .float("propulsion_kg", "kg", w(|b| b.propulsion()))
             .float("equipment_kg", "kg", w(|b| b.equipment()))
             .float("wing_kg", "kg", w(|b| b.wing))
+            .float("horizontal_tail_kg", "kg", w(|b| b.horizontal_tail))
+            .float("vertical_tail_kg", "kg", w(|b| b.vertical_tail))
             .float("fuselage_kg", "kg", w(|b| b.fuselage))
             .float("landing_gear_kg", "kg", w(|b| b.landing_gear))
             .float("blades_kg", "kg", w(|b| b.blades))
