@@ -96,6 +96,27 @@ fn a_sizing_that_cannot_close_says_why() {
 }
 
 #[test]
+fn a_pack_whose_strings_ask_for_more_than_they_hold_says_so() {
+    // The S4-like on 200 Wh/kg cells at 350 N/m^2 and 1,520 N/m^2, cruising at 50 m/s: each
+    // string raised lands the pack as far below its floor as before (its own mass's hover
+    // and reserve draw what it adds), so the loop stops there instead of adding strings until
+    // its iterations run out.
+    let s = Scratch::new("sizing-pack");
+    let mission = MISSION.replace("tolerance = 1e-4\n", "tolerance = 1e-4\ncruise_speed_mps = 50\n");
+    let body = format!(
+        "study = \"sizing\"\naircraft = [\"s4-like-p42a\"]\n{mission}[sizing]\ndisk_loading_n_m2 = 350\n\
+         wing_loading_n_m2 = 1520\ncell_specific_energy_wh_kg = 200\n"
+    );
+    let (o, out) = s.run("pack", &body);
+    assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = out.join("sizing.parquet");
+    let reason = &common::texts(&table, "reason")[0];
+    assert!(reason.starts_with("no pack closes: with ") && reason.contains("below its floor"), "{reason}");
+    // (each raise re-closes the mass, a few flights each: far fewer than 50 raises)
+    assert!(floats(&table, "iterations")[0] < 100.0);
+}
+
+#[test]
 fn a_swept_rule_is_the_rule_flown() {
     // The hover disk loading swept: each row holds its own (the rotors scaled to it exactly),
     // in its p_ column; a heavier loading makes smaller rotors, whose blades and hubs weigh less.

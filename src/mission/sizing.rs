@@ -521,6 +521,9 @@ impl Sizer<'_> {
                 ),
             ));
         }
+        // The pack's landing charge below its floor after each raise (floor only): a shortfall
+        // that does not shrink as strings are added means no pack closes.
+        let mut short: Option<(u32, f64)> = None;
         for _ in 0..rules.max_iterations {
             if strings.is_some() && held.is_none() {
                 // The mass again with the pack's strings (rounded up, or raised) held.
@@ -559,6 +562,24 @@ impl Sizer<'_> {
                     let landed = last.reserve.pack.as_ref().map_or(f64::NAN, |k| k.landing_soc);
                     let floor_only = r.binding.as_ref().is_some_and(|b| b.names == "soc_floor");
                     let now = strings.unwrap_or(1);
+                    let shortfall = p.min_soc - landed;
+                    if let Some((before, was)) = short.filter(|_| floor_only && shortfall.is_finite()) {
+                        if shortfall >= was {
+                            return Err(not_closed(
+                                Some(sized.mass),
+                                format!(
+                                    "no pack closes: with {before} strings it lands {:.4} below its floor, with {now} \
+                                     at {} kg {:.4} below: each string asks for more than it holds",
+                                    was,
+                                    Num(round(sized.mass)),
+                                    shortfall
+                                ),
+                            ));
+                        }
+                    }
+                    if floor_only && shortfall.is_finite() {
+                        short = Some((now, shortfall));
+                    }
                     let estimate = (now as f64 * (p.initial_soc - landed) / (p.initial_soc - p.min_soc)).ceil();
                     strings = Some(if floor_only && estimate.is_finite() && estimate > now as f64 {
                         estimate as u32
@@ -574,7 +595,10 @@ impl Sizer<'_> {
                 }
             }
         }
-        Err(not_closed(Some(t.design.mass), format!("the pack met a limit with {} strings more", rules.max_iterations)))
+        Err(not_closed(
+            Some(t.design.mass),
+            format!("the pack met a limit with {} strings more (last: {battery_sized_by})", rules.max_iterations),
+        ))
     }
 }
 
