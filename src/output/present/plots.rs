@@ -80,11 +80,20 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// An axis label: whole numbers from 100 up (no "1500.0" run into its neighbour), else at most
-/// three decimals, trailing zeros dropped.
-fn tick(v: f64) -> String {
+/// An axis label: whole numbers from 100 up (no "1500.0" run into its neighbour) on an axis
+/// spanning 20 or more, else as many decimals as the axis's `span` needs to tell its ticks
+/// apart (at most three), trailing zeros dropped.
+fn tick(v: f64, span: f64) -> String {
     if v.abs() >= 100.0 {
-        return format!("{v:.0}");
+        let decimals = if span >= 20.0 {
+            0
+        } else if span >= 2.0 {
+            1
+        } else {
+            2
+        };
+        let s = format!("{v:.decimals$}");
+        return if decimals == 0 { s } else { s.trim_end_matches('0').trim_end_matches('.').into() };
     }
     let s = format!("{v:.3}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
@@ -124,8 +133,8 @@ pub fn figure(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Result
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
+            .x_label_formatter(&|v| tick(*v, xs.1 - xs.0))
+            .y_label_formatter(&|v| tick(*v, ys.1 - ys.0))
             .x_desc(&panel.x_label)
             .y_desc(&panel.y_label)
             .label_style(("sans-serif", 14))
@@ -194,4 +203,18 @@ pub fn figure(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Result
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn ticks_tell_their_neighbours_apart() {
+        // A mass axis of 1,500 kg: whole kilograms; one of 3 kg: tenths (1631.5 beside 1632).
+        assert_eq!(tick(1500.0, 1500.0), "1500");
+        assert_eq!(tick(1631.5, 3.0), "1631.5");
+        assert_eq!(tick(1632.0, 3.0), "1632");
+        assert_eq!(tick(0.25, 1.0), "0.25");
+    }
 }
