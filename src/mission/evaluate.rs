@@ -301,10 +301,15 @@ pub fn evaluate(
     (main, reserve)
 }
 
+/// The ground the segments other than the cruise cover, m.
+pub fn noncruise_distance(segments: &[SegmentResult]) -> f64 {
+    segments.iter().filter(|s| s.kind != SegmentKind::Cruise).map(|s| s.distance).sum()
+}
+
 /// The main cruise of a mission of `params.distance_km`, s: the ground distance less what the
 /// non-cruise segments cover, at the cruise speed; or why there is none.
 fn route_cruise(params: &MissionParams, main: &Flown) -> Result<f64, String> {
-    let transitions: f64 = main.segments.iter().filter(|s| s.kind != SegmentKind::Cruise).map(|s| s.distance).sum();
+    let transitions = noncruise_distance(&main.segments);
     let cruise = params.distance_km * 1e3 - transitions;
     let step = params.conditions.terrain_step();
     if cruise < 0.0 {

@@ -10,7 +10,7 @@
 use super::evaluate::{evaluate, MissionResult, Settings, Status};
 use super::plan::MissionParams;
 use crate::catalog::Aircraft;
-use crate::vocab::{Landing, SegmentKind};
+use crate::vocab::Landing;
 
 /// One point of the diagram.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,7 +48,7 @@ pub fn payloads(max: f64, n: usize) -> Vec<f64> {
 /// The ground range of a main mission flown as far as its battery allows, m: its cruise
 /// (`cruise`) and the ground its other segments cover.
 pub fn ground_range(main: &MissionResult, cruise: f64) -> f64 {
-    cruise + main.segments.iter().filter(|s| s.kind != SegmentKind::Cruise).map(|s| s.distance).sum::<f64>()
+    cruise + super::evaluate::noncruise_distance(&main.segments)
 }
 
 /// The diagram of `aircraft` at operating empty mass `empty` (kg) with payloads from `max_payload`

@@ -7,7 +7,6 @@
 
 use super::{CaseOutcome, Study};
 use crate::mission::payload_range::{diagram, Point};
-use crate::output::present::plots::{figure, Panel, Series};
 use crate::output::write::columns::Columns;
 use crate::pipeline::{Case, Plan};
 use crate::vocab::{Landing, Num};
@@ -242,28 +241,19 @@ impl Study for PayloadRange {
     }
 }
 
-/// `plots/payload_range.png`: payload against range, a line per aircraft x case x landing (the
-/// first twelve): flat at the greatest payload out to its range, then each lighter payload's.
+/// `plots/payload_range.png`: a line per aircraft x case x landing (the first twelve).
 fn chart(dir: &Path, kept: &[Diagrams]) -> Result<(), String> {
-    let mut series = Vec::new();
-    for d in kept {
-        for g in d.result.iter().flatten() {
-            let mut points: Vec<(f64, f64)> = Vec::new();
-            if g.points.first().is_some_and(|p| p.range.is_some()) {
-                points.push((0.0, g.max_payload));
-            }
-            points.extend(g.points.iter().filter_map(|p| Some((p.range? / 1e3, p.payload))));
-            series.push(Series::new(format!("{} {} {}", d.aircraft_id, d.case_id, g.landing.name()), points));
-        }
-    }
-    if series.is_empty() {
+    let lines: Vec<(String, f64, &[Point])> = kept
+        .iter()
+        .flat_map(|d| {
+            d.result.iter().flatten().map(move |g| {
+                (format!("{} {} {}", d.aircraft_id, d.case_id, g.landing.name()), g.max_payload, g.points.as_slice())
+            })
+        })
+        .collect();
+    if lines.is_empty() {
         return Ok(());
     }
-    series.truncate(12);
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut panel = Panel::new("Payload against range, reserve kept", "range (km)", "payload (kg)", series);
-    if panel.series.iter().all(|s| s.points.is_empty()) {
-        panel = panel.noted("no payload flies its mission".into());
-    }
-    figure(&dir.join("payload_range.png"), "Payload-range", &[panel], 1)
+    crate::output::present::figures::payload_range(&dir.join("payload_range.png"), "Payload-range", &lines)
 }

@@ -230,20 +230,9 @@ pub fn charts(dir: &Path, d: &Designs, diagrams: &[(String, f64, Vec<Point>)]) -
         written.push("sizing_carpet.png".to_string());
     }
     if !diagrams.is_empty() {
-        let series = diagrams
-            .iter()
-            .take(12)
-            .map(|(label, max, points)| {
-                let mut p: Vec<(f64, f64)> = Vec::new();
-                if points.first().is_some_and(|p| p.range.is_some()) {
-                    p.push((0.0, *max));
-                }
-                p.extend(points.iter().filter_map(|q| Some((q.range? / 1e3, q.payload))));
-                Series::new(label.clone(), p)
-            })
-            .collect();
-        let panel = Panel::new("Payload against range, reserve kept", "range (km)", "payload (kg)", series);
-        figure(&dir.join("sizing_payload_range.png"), "Sized aircraft: payload-range", &[panel], 1)?;
+        let lines: Vec<(String, f64, &[Point])> =
+            diagrams.iter().map(|(label, max, points)| (label.clone(), *max, points.as_slice())).collect();
+        super::figures::payload_range(&dir.join("sizing_payload_range.png"), "Sized aircraft: payload-range", &lines)?;
         written.push("sizing_payload_range.png".to_string());
     }
     Ok(written)

@@ -468,3 +468,30 @@ pub fn rotor_figure(dir: &Path, groups: &[(String, Vec<RotorPoint>)]) -> Result<
     figure(&dir.join(name), "Rotor study: blade elements", &panels, 3)?;
     Ok(vec![name.to_string()])
 }
+
+/// A payload-range figure at `path`: payload against range, a line per diagram (its label, its
+/// greatest payload, its points from that payload down to none; the first twelve), flat at the
+/// greatest payload out to its range, then each lighter payload's range.
+pub fn payload_range(
+    path: &Path,
+    title: &str,
+    diagrams: &[(String, f64, &[crate::mission::payload_range::Point])],
+) -> Result<(), String> {
+    let series = diagrams
+        .iter()
+        .take(12)
+        .map(|(label, max, points)| {
+            let mut p: Vec<(f64, f64)> = Vec::new();
+            if points.first().is_some_and(|p| p.range.is_some()) {
+                p.push((0.0, *max));
+            }
+            p.extend(points.iter().filter_map(|q| Some((q.range? / 1e3, q.payload))));
+            Series::new(label.clone(), p)
+        })
+        .collect();
+    let mut panel = Panel::new("Payload against range, reserve kept", "range (km)", "payload (kg)", series);
+    if panel.series.iter().all(|s| s.points.is_empty()) {
+        panel = panel.noted("no payload flies its mission".into());
+    }
+    figure(path, title, &[panel], 1)
+}
